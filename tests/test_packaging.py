@@ -55,11 +55,15 @@ def test_every_package_folder_is_in_the_wheel(wheel):
     assert not missing, f"package folders missing from the wheel: {missing}"
 
 
-def test_wheel_ships_configs_and_the_console_script(wheel):
+def test_wheel_ships_configs_zoo_and_the_console_script(wheel):
     names = wheel.namelist()
     configs = sorted((ROOT / "agents" / "configs").glob("*.yaml"))
     for config in configs:
         assert f"mavsoccer/agents/configs/{config.name}" in names
+    # The shipped checkpoints travel with the package: the leaderboard needs no training.
+    for model in sorted((ROOT / "agents" / "zoo").glob("*/model.zip")):
+        for file in ("model.zip", "meta.json", "config.yaml"):
+            assert f"mavsoccer/agents/zoo/{model.parent.name}/{file}" in names
     entry_points = next(n for n in names if n.endswith("entry_points.txt"))
     text = wheel.read(entry_points).decode()
     assert "mavsoccer = mavsoccer.agents.cli:main" in text
