@@ -5,13 +5,15 @@ The recipe, top to bottom:
 1. the games: ``OmniSoccer5v5-v0`` envs seen through ``TeamVecEnv`` — one VecEnv row per robot of
    the learning team, the side swapped every match;
 2. the opponents: an ``OpponentPool`` that serves the warm-up opponent (the scripted team by
-   default) until ``warmup_timesteps``, then, for every new match, the warm-up opponent with
-   probability ``anchor_prob`` or else one of the last ``pool_size`` frozen snapshots of the
-   learner (``snapshot_every`` timesteps apart);
+   default) until ``warmup_timesteps``, then, for every new match, the anchor opponent (the
+   warm-up one unless ``anchor_opponent`` names another) with probability ``anchor_prob`` or
+   else one of the last ``pool_size`` frozen snapshots of the learner (``snapshot_every``
+   timesteps apart);
 3. PPO on top, with VecNormalize as configured; the snapshots carry the normaliser statistics of
    their moment, so that a past self sees the world as it did then;
-4. evaluation: every ``eval_freq`` timesteps, ``eval_matches`` matches against the warm-up
-   opponent on validation seeds; the goal difference is the learning curve;
+4. evaluation: every ``eval_freq`` timesteps, ``eval_matches`` matches from each side against
+   ``eval_opponent`` (the scripted team by default) on validation seeds; the goal difference is
+   the learning curve;
 5. the checkpoint (per-robot policy, ``kind: team``), its metadata and the curve, as for every run.
 
 The YAML's ``selfplay`` section holds the knobs of steps 2 and 4 (see ``SelfPlayConfig``).
@@ -46,7 +48,9 @@ class SelfPlayConfig:
     warmup_timesteps: int = 200_000
     snapshot_every: int = 50_000
     pool_size: int = 5
-    anchor_prob: float = 0.3  # after warm-up: chance that a match is against the warm-up team
+    anchor_prob: float = 0.3  # after warm-up: chance that a match is against the anchor team
+    anchor_opponent: str | None = None  # a registered team agent; None: the warm-up opponent
+    eval_opponent: str = "scripted_team"  # the learning curve's opponent
     eval_matches: int = 2
     deterministic_snapshots: bool = False
 
@@ -84,9 +88,11 @@ class FrozenPolicy:
 class OpponentPool:
     """Serves the opponent for every new match (see the module docstring, step 2)."""
 
-    def __init__(self, config: SelfPlayConfig, anchor: Any) -> None:
+    def __init__(self, config: SelfPlayConfig, warmup: Any, anchor: Any | None = None) -> None:
         self.config = config
-        self.anchor = anchor
+        self.warmup = warmup
+        self.anchor = warmup if anchor is None else anchor
+        self.anchor_label = config.anchor_opponent or config.warmup_opponent
         self.snapshots: list[FrozenPolicy] = []
         self.timesteps = 0
         self.served: dict[str, int] = {}
@@ -96,9 +102,10 @@ class OpponentPool:
         del self.snapshots[: -self.config.pool_size]
 
     def sample(self, rng: np.random.Generator) -> Any:
-        warm = self.timesteps < self.config.warmup_timesteps
-        if warm or not self.snapshots or rng.random() < self.config.anchor_prob:
-            choice, label = self.anchor, self.config.warmup_opponent
+        if self.timesteps < self.config.warmup_timesteps:
+            choice, label = self.warmup, self.config.warmup_opponent
+        elif not self.snapshots or rng.random() < self.config.anchor_prob:
+            choice, label = self.anchor, self.anchor_label
         else:
             choice = self.snapshots[int(rng.integers(len(self.snapshots)))]
             label = choice.label
@@ -158,8 +165,11 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
     run_dir = Path(runs_dir) / config.env_id.split("/")[-1] / config.algo / str(seed)
     run_dir.mkdir(parents=True, exist_ok=True)
 
-    anchor = _team_opponent(sp.warmup_opponent)
-    pool = OpponentPool(sp, anchor)
+    warmup = _team_opponent(sp.warmup_opponent)
+    anchor = None
+    if sp.anchor_opponent not in (None, sp.warmup_opponent):
+        anchor = _team_opponent(sp.anchor_opponent)
+    pool = OpponentPool(sp, warmup, anchor)
     env_kwargs = dict(config.env_kwargs)
 
     def make_team_env(side: str):
@@ -189,10 +199,10 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
                                       f"self@{self.num_timesteps}"))
                 self.next_snapshot += sp.snapshot_every
             if self.num_timesteps >= self.next_eval:
-                diff = _evaluate_against(model, current_normalizer(), sp.warmup_opponent,
+                diff = _evaluate_against(model, current_normalizer(), sp.eval_opponent,
                                          env_kwargs, sp.eval_matches, VALIDATION_SEED_BASE)
                 curve.append((self.num_timesteps, diff))
-                self.logger.record("selfplay/goal_diff_vs_warmup", diff)
+                self.logger.record(f"selfplay/goal_diff_vs_{sp.eval_opponent}", diff)
                 self.next_eval += config.eval_freq
             return True
 
@@ -220,8 +230,8 @@ def _plot_curve(curve: list[tuple[int, float]], out: Path, sp: SelfPlayConfig) -
     ax.text(sp.warmup_timesteps, ax.get_ylim()[1], " self-play from here", va="top", fontsize=8)
     ax.axhline(0.0, color="0.7", lw=0.8)
     ax.set_xlabel("timesteps (robot steps)")
-    ax.set_ylabel(f"goal difference vs {sp.warmup_opponent}")
-    ax.set_title("5v5 team: evaluation against the warm-up opponent")
+    ax.set_ylabel(f"goal difference vs {sp.eval_opponent}")
+    ax.set_title(f"5v5 team: validation matches against {sp.eval_opponent}")
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(out)
