@@ -1,0 +1,83 @@
+"""The shipped checkpoints: each loads safely, plays its env and says how it was made."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import mavsoccer.envs  # noqa: F401  (registers the ids)
+from mavsoccer.agents.checkpoints import read_checkpoint_meta
+from mavsoccer.agents.leaderboard import TASKS
+from mavsoccer.agents.policy_agent import PolicyAgent
+from mavsoccer.agents.zoo import install_run, zoo_entries
+
+# What the SB3 issue asks the zoo to hold (agents/configs/*.yaml has their budgets).
+REQUIRED = {
+    "ppo-MAVWaypoint": "mavsoccer/MAVWaypoint-v0",
+    "sac-MAVWaypoint": "mavsoccer/MAVWaypoint-v0",
+    "ppo-OmniDrive": "mavsoccer/OmniDrive-v0",
+    "ppo-OmniGoTo": "mavsoccer/OmniGoTo-v0",
+    "ppo-OmniNavigate": "mavsoccer/OmniNavigate-v0",
+    "ppo-team-OmniSoccer5v5": "mavsoccer/OmniSoccer5v5-v0",
+}
+ENTRIES = zoo_entries()
+
+
+def test_the_zoo_holds_every_required_agent():
+    missing = sorted(set(REQUIRED) - set(ENTRIES))
+    assert not missing, f"agents/zoo lacks {missing}"
+    for name, env_id in REQUIRED.items():
+        assert ENTRIES[name].env_id == env_id
+
+
+@pytest.mark.parametrize("name", sorted(ENTRIES))
+def test_an_entry_records_how_it_was_made(name):
+    entry = ENTRIES[name]
+    for key in ("env_id", "seed", "timesteps", "wall_time_s", "command", "config"):
+        assert key in entry.meta, f"{name}/meta.json lacks {key}"
+    assert entry.meta["timesteps"] > 0 and entry.meta["wall_time_s"] > 0
+    assert (entry.folder / "config.yaml").is_file()
+    assert (entry.folder / "learning_curve.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # The model is one of ours: its description is plain data inside the zip.
+    assert read_checkpoint_meta(entry.checkpoint)["algo"] == entry.meta["config"]["algo"]
+
+
+@pytest.mark.parametrize("name", sorted(ENTRIES))
+def test_an_entry_plays_the_task_the_leaderboard_scores(name):
+    entry = ENTRIES[name]
+    if entry.kind == "team":
+        # A team plays the round robin's matches: the per-robot policy on all five robots.
+        env = gym.make(entry.env_id, opponent="idle")
+    else:
+        task = next(t for t in TASKS.values() if t.env_id == entry.env_id)
+        # A kwargs mismatch would make the leaderboard skip the entry.
+        assert entry.env_kwargs == dict(task.env_kwargs)
+        env = gym.make(entry.env_id, **entry.env_kwargs)
+    try:
+        agent = PolicyAgent(env, entry.checkpoint)
+        obs, info = env.reset(seed=3)
+        agent.reset(seed=3)
+        for _ in range(5):
+            action = agent.act(obs, info)
+            assert env.action_space.contains(action)
+            obs, reward, terminated, truncated, info = env.step(action)
+            assert np.isfinite(reward) and np.all(np.isfinite(obs))
+            if terminated or truncated:
+                break
+    finally:
+        env.close()
+
+
+def test_install_run_copies_a_run_and_refuses_one_without_a_model(tmp_path):
+    source = next(iter(ENTRIES.values())) if ENTRIES else pytest.skip("empty zoo")
+    run = tmp_path / "run"
+    run.mkdir()
+    for file in ("model.zip", "meta.json", "config.yaml", "learning_curve.png"):
+        (run / file).write_bytes((source.folder / file).read_bytes())
+    installed = install_run(run, "copy", zoo_dir=tmp_path / "zoo")
+    assert installed.meta == source.meta
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(ValueError, match="no model.zip"):
+        install_run(empty, "nothing", zoo_dir=tmp_path / "zoo")
