@@ -71,17 +71,17 @@ TASKS: dict[str, TaskSpec] = {
         MetricSpec("cross_track_m", False, "iqm"), MetricSpec("roll_rms_deg", False, "iqm"),
         MetricSpec("pitch_rms_deg", False, "iqm"), MetricSpec("course_rms_deg", False, "iqm"),
         MetricSpec("position_rms_m", False, "iqm"),
-    ), episodes=8, full_episodes=50),
-    DRIVE: TaskSpec(DRIVE, (MetricSpec("drift_deg", False, "iqm"),), episodes=20,
+    ), episodes=20, full_episodes=50),
+    DRIVE: TaskSpec(DRIVE, (MetricSpec("drift_deg", False, "iqm"),), episodes=50,
                     full_episodes=100),
     GOTO: TaskSpec(GOTO, (
         MetricSpec("final_error_m", False, "iqm"), MetricSpec("overshoot_m", False, "iqm"),
         MetricSpec("settle_time_s", False, "iqm"),
-    ), episodes=20, full_episodes=100),
+    ), episodes=50, full_episodes=100),
     NAVIGATE: TaskSpec(NAVIGATE, (
         MetricSpec("success", True), MetricSpec("collisions", False),
         MetricSpec("time_s", False, "iqm", given="success"),
-    ), episodes=20, full_episodes=100),
+    ), episodes=50, full_episodes=100),
 }
 
 

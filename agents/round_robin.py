@@ -30,7 +30,7 @@ SOCCER = "mavsoccer/OmniSoccer5v5-v0"
 
 @dataclass(frozen=True)
 class RoundRobinConfig:
-    matches: int = 2  # per ordered pairing (so 2 x matches per pair of teams)
+    matches: int = 5  # per ordered pairing (so 2 x matches per pair of teams)
     full_matches: int = 10
     match_seconds: float = 30.0
     full_match_seconds: float = 60.0
