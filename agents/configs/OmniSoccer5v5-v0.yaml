@@ -1,7 +1,11 @@
-# The 5v5 team: one policy shared by the team's five robots (agents/selfplay.py), trained against
-# the scripted team first, then against a pool of its own snapshots. Timesteps count robot steps
-# (5 per game frame and game). Matches of 30 s; the shaping terms are the parallel env's
-# documented RewardConfig (training only: the leaderboard scores goals).
+# The 5v5 team: one policy shared by the team's five robots (agents/selfplay.py): a curriculum that
+# starts against the idle team (where pushing the ball pays), then plays a pool of its own
+# snapshots with the scripted team as the anchor. Timesteps count robot steps (5 per game frame
+# and game); 2M took 13 min here. Neither this recipe nor a warm-up against the scripted team
+# learns to score in 2M steps (leaderboard round robin: +0.10 vs idle, 0.00 vs random, -4.60 vs
+# scripted; the scripted-warm-up run: -0.25, 0.00, -5.25 over 2 seeds a side). Matches of 30 s;
+# the shaping terms are the parallel env's documented RewardConfig (training only: the
+# leaderboard scores goals).
 ppo:
   n_timesteps: !!float 2e6
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.99}
@@ -14,8 +18,10 @@ ppo:
   eval_freq: 200000
   selfplay:
     n_games: 2
-    warmup_opponent: scripted_team
+    warmup_opponent: idle
     warmup_timesteps: 800000
+    anchor_opponent: scripted_team
+    eval_opponent: scripted_team
     snapshot_every: 200000
     pool_size: 5
     anchor_prob: 0.3
