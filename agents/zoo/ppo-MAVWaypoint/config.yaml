@@ -12,7 +12,7 @@ ppo:
     n_epochs: 10
     n_steps: 1024
   n_envs: 4
-  n_timesteps: 500000
+  n_timesteps: 1200000
   normalize:
     gamma: 0.99
     norm_obs: true
