@@ -23,7 +23,7 @@ $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(PIP_INSTALL) --upgrade pip "setuptools>=77" wheel
 	$(PIP_INSTALL) torch
-	$(PIP_INSTALL) --no-build-isolation -e ".[train,dev]"
+	$(PIP_INSTALL) --no-build-isolation -e ".[train,dev,ray]"
 	touch $(STAMP)
 
 lint: install
