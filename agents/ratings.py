@@ -2,7 +2,8 @@
 
 In a zero-sum game the return depends on the opponent (Unity ML-Agents, ELO-Rating-System.md),
 so teams are compared by ratings from a round robin and by the cross table of goal differences
-(reference/tooling.md §5.4). Each team policy is one "player". Matches are fed in a fixed order,
+(Weng & Lin 2011, "A Bayesian Approximation Method for Online Ranking", JMLR 12; the
+``openskill`` package). Each team policy is one "player". Matches are fed in a fixed order,
 so ratings are reproducible for the same results.
 """
 

@@ -1,7 +1,7 @@
 """Interval estimates for the leaderboard: mean and IQM with percentile-bootstrap intervals.
 
 Following Agarwal et al., "Deep RL at the Edge of the Statistical Precipice" (NeurIPS 2021) and
-their rliable library (reference/tooling.md §5.1): report a point estimate with a 95 %
+their rliable library (google-research/rliable): report a point estimate with a 95 %
 stratified-bootstrap confidence interval, and prefer the interquartile mean (IQM) where a few
 outlying episodes would dominate the mean. Strata are the groups that must keep their size in
 every resample — the evaluation seeds of one task, or the matches of one pairing.

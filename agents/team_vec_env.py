@@ -2,7 +2,7 @@
 
 Each robot of the learning team in each game is one row of the VecEnv: with ``n_games`` games of
 five a side, ``num_envs = 5 * n_games`` and one policy acts for every row (parameter sharing,
-the PettingZoo/SB3 recipe of reference/tooling.md §3). Underneath, each game is an
+the recipe of SuperSuit's ``pettingzoo_env_to_vec_env_v1``). Underneath, each game is an
 ``OmniSoccer5v5-v0`` env, whose ``opponent`` plays the other team; ``opponent_sampler`` picks a
 new opponent for every match, which is how self-play plugs in. The learning team changes side
 every match (one env per side and game): observations are mirrored, so one policy plays blue and
@@ -10,7 +10,7 @@ yellow alike.
 
 Unlike SuperSuit's SB3 wrapper, a match that ends on the clock is reported as a truncation
 (``info["TimeLimit.truncated"]``), so PPO bootstraps its value there instead of treating the
-final whistle as a terminal state (reference/tooling.md §3.2, pitfall 4).
+final whistle as a terminal state (SuperSuit's ``MarkovVectorEnv`` reports no truncation).
 """
 
 from __future__ import annotations

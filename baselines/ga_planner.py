@@ -7,14 +7,14 @@ way points, re-planned every camera frame from the previous population, and the 
 Frame and units. Positions are in metres in the field frame, origin at the field centre,
 x along the field length. A chromosome stores its way points as *integers on a grid of*
 ``resolution`` *metres* (default 1 mm); the chapter used integer camera pixels of unknown size
-(seed-papers B.9 item 1), so the grid is ours. Start and goal are not part of the chromosome
-(Sect. 5.1, Fig. 24).
+(Pruter et al. 2007, Sect. 5 gives no pixel scale), so the grid is ours. Start and goal are not part
+of the chromosome (Sect. 5.1, Fig. 24).
 
 Cost (Eq. 6, an error to minimise), as implemented in :func:`path_costs`::
 
     f = sum of segment lengths  +  c_penalty * sum_o ceil( max(0, r_o - d_o) / resolution )
 
-Decisions on the chapter's gaps (seed-papers B.9 item 8):
+Decisions where Eq. 6 (Pruter et al. 2007, p. 218) leaves a gap:
 
 * ``path_i`` are the lengths of the path's own segments (start -> w1 -> ... -> goal), one to four
   of them; Eq. 6's fixed sum to 4 is read as "up to 4".
@@ -24,7 +24,7 @@ Decisions on the chapter's gaps (seed-papers B.9 item 8):
   collinear way point (or a delete that removes one) changes nothing, whereas a per-segment sum
   would charge one penetration twice when a way point sits near an obstacle.
 * ``r_o`` is the clearance radius: robot radius + obstacle radius + margin (defaults 0.09 +
-  0.09 + 0.02 m; the SSL robot radius, reference/soccer.md 1.1).
+  0.09 + 0.02 m; the SSL robot radius, RoboCup-SSL/ssl-rules).
 * ``c_penalty`` = 2 x field length (Sect. 5.2), in metres per grid unit of penetration. The
   chapter measured the penetration in pixels; we measure it in grid units and round it *up*,
   so that any penetration at all costs at least 2 x field length. That makes the chapter's
@@ -85,7 +85,7 @@ class GAPlannerConfig:
     field_length: float = 5.0  # ibid., Sect. 1: the 5 m x 4 m field
     field_width: float = 4.0  # ibid.
     # Way points are kept this far inside the field edge (our choice: the robot radius, so that
-    # a way point never asks the robot to overlap a wall; reference/soccer.md 1.1).
+    # a way point never asks the robot to overlap a wall; RoboCup-SSL/ssl-rules).
     wall_margin: float = 0.09
     resolution: float = 0.001  # our grid: 1 mm (the chapter used pixels of unknown size)
     clearance: float = 0.20  # r_o: robot 0.09 + obstacle 0.09 + margin 0.02 (ours)

@@ -1,7 +1,8 @@
 """Classical guidance for ``mavsoccer/MAVWaypoint-v0``: fillet path manager, vector-field
 straight-line and orbit followers, successive-loop-closure autopilot — on the estimate.
 
-Book (Beard & McLain 2012) Ch. 10–11, as restated in reference/mav.md §8:
+Book (Beard & McLain 2012) Ch. 10–11 (PyUAVSIM ``uavsim/path_follower.py`` and ``path_manager.py``
+for the details):
 
 - **Fillet path manager** (Sect. 11.2): follow the line w_{i−1}→w_i until the half-plane
   H(w_i − (R/tan(ϱ/2)) q_{i−1}, q_{i−1}), then the orbit of radius R tangent to both legs until
@@ -40,8 +41,8 @@ __all__ = ["FilletPathManager", "GuidanceAgent", "GuidanceConfig", "PathCommand"
 
 @dataclass(frozen=True)
 class GuidanceConfig:
-    """Follower gains and the autopilot designs. Ours, within the published ranges of
-    reference/mav.md §8: χ_∞ = 60° (implementations use 50–80°), k_path = 0.02 1/m (PyUAVSIM
+    """Follower gains and the autopilot designs. Ours, within the ranges of public
+    implementations: χ_∞ = 60° (implementations use 50–80°), k_path = 0.02 1/m (PyUAVSIM
     0.05, USU 0.01), k_orbit = 4 (0.4–10 in use)."""
 
     chi_inf: float = math.radians(60.0)

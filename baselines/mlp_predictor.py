@@ -6,7 +6,8 @@ and the target pose, all relative to the current pose. Trained by batch gradient
 E = 1/2 sum_p sum_i (o_i - t_i)^2 (Eq. 4, 5). The pattern coding helpers and the model's
 ``.npz`` storage (``save_mlp``, ``load_mlp``) live here too.
 
-Decisions on the chapter's gaps (seed-papers B.4, B.9 items 6 and 7):
+Decisions where the chapter (Pruter et al. 2007, Sect. 3.3 and 4.3) leaves a gap: input
+scaling, the orientation encoding, the train/test split and the iteration cap:
 
 * Relative coding: every pose is expressed in the frame of the current pose (origin at the
   robot, x along its heading): (dx, dy) rotated by -theta_now and d_theta wrapped to [-pi, pi).

@@ -1,16 +1,16 @@
 """The naive agents the chapter's methods improve on, each the simplest thing that could work.
 
-* ``NaiveDriveAgent`` (``OmniDrive-v0``, room A): inverse kinematics only. It commands the body
+* ``NaiveDriveAgent`` (``OmniDrive-v0``): inverse kinematics only. It commands the body
   velocity that the commanded world direction and speed imply, rotated into the robot frame by
   the heading the camera last reported, with no rotation (omega = 0). Whatever the wheels do
   differently from the nominal kinematics (radius, motor and grip differences, slip) shows up as
   drift: the "before" of Pruter et al.'s Figs. 6 and 11.
-* ``NaiveGoToAgent`` (``OmniGoTo-v0``, room A): the position controller ``GoToController`` on
+* ``NaiveGoToAgent`` (``OmniGoTo-v0``): the position controller ``GoToController`` on
   the camera pose as if it were the present pose. The camera pose is about 7 frames old when the
   command acts, so the robot overshoots and rings around the target: the chapter's stopping
   problem (Fig. 13). The latency agents (``baselines/latency.py``) run the same controller on a
   predicted pose.
-* ``StraightNavigateAgent`` (``OmniNavigate-v0``, room B): see its docstring.
+* ``StraightNavigateAgent`` (``OmniNavigate-v0``): see its docstring.
 
 Agents read only ``info["vision"]``, ``info["encoders"]``, ``info["commands_in_flight"]``,
 ``info["target"]`` and the env's configuration, never ``info["truth"]``.

@@ -38,7 +38,7 @@ __all__ = [
 
 # Defaults are ours: k_att 1/s reaches 2 m/s two metres out; k_rep and rho_0 give a push of
 # ~0.7 m/s at 0.3 m from a surface and saturate closer in; 2 m/s is below the 3 m/s v_max of an
-# SSL robot (reference/soccer.md 1.2, ER-Force generation 2020).
+# SSL robot (robotics-erlangen/framework config/robots/generation_2020.txt).
 K_ATT = 1.0
 K_REP = 0.05
 INFLUENCE = 0.5

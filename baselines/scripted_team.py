@@ -80,7 +80,7 @@ from mavsoccer.envs.soccer.game import MAX_KICK_SPEED
 
 __all__ = ["OnlineSlipMap", "ScriptedTeamAgent", "TeamConfig", "fit_track_velocity"]
 
-BALL_RADIUS = 0.0215  # SSL rules: the golf ball (reference/soccer.md 1.1)
+BALL_RADIUS = 0.0215  # SSL rules: the golf ball (RoboCup-SSL/ssl-rules)
 
 
 # -- online Kohonen slip map ---------------------------------------------------------------------
@@ -163,7 +163,8 @@ def fit_track_velocity(times: np.ndarray, poses: np.ndarray) -> np.ndarray:
 class TeamConfig:
     """Parameters of the scripted team (ours; the chapter describes no team play)."""
 
-    cruise_speed: float = 1.5  # m/s: the chapter's 5 px/step (seed-papers B.6, our reading)
+    # m/s: the chapter's 5 px/step (Pruter et al. 2007, Sect. 5, our reading)
+    cruise_speed: float = 1.5
     push_speed: float = 0.6  # m/s: along the line onto the ball
     deceleration: float = 2.0  # m/s^2: arrive at a target
     robot_clearance: float = 0.26  # r_o for robots: 0.18 contact + margin for the prediction

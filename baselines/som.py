@@ -8,7 +8,9 @@ by any team agent), which ``calibrate_drive`` fits from camera-measured calibrat
 ``OmniDrive-v0`` and ``SOMDriveAgent`` (the ``som`` baseline) drives with. Angles are in
 radians inside (the chapter's degrees appear only in comments).
 
-Decisions on the chapter's gaps (seed-papers B.3, B.9 items 3 and 4):
+Decisions where the chapter (Pruter et al. 2007, Sect. 2, Eq. 2) leaves a gap: how the map's
+targets between the 12 measured directions were obtained, the number of training samples, the
+angle wrap at 0/360 degrees, and how the neighbourhood h shrinks:
 
 * The map is a *ring*: phi wraps at 0/360 deg, so node 0 and node n-1 are neighbours and all
   angle differences are taken modulo 2 pi.

@@ -1,4 +1,4 @@
-"""The chapter's roll/pitch EKF (Beard 2007 Sect. 6.1; reference/mav.md §6.2).
+"""The chapter's roll/pitch EKF (Beard 2007 Sect. 6.1; Beard & McLain 2012, Ch. 8).
 
 State x = (phi, theta); inputs u = (p, q, r, Va) — the rate gyros and the airspeed estimate;
 measurement the three accelerometers, modelled with u' = v' = w' = 0, alpha = theta, beta = 0:
@@ -9,10 +9,10 @@ measurement the three accelerometers, modelled with u' = v' = w' = 0, alpha = th
                -q Va cos(theta) - g cos(theta) cos(phi) )            [m/s^2: Eq. 27 times g]
 
 df/dx[0, 1] is (q sin(phi) + r cos(phi))/cos^2(theta): the seed text prints a minus, the
-derivative has a plus (seed-papers.md §A.7). The process noise is the gyro noise mapped through
-df/d(p, q, r) — for white gyro noise of σ_g per sample of period T_s its intensity is
-σ_g² T_s G G^T = σ_g² T_s diag(1/cos^2(theta), 1) — plus a small Q for model error
-(chapter Sect. 6.1 puts Q directly on phi_dot, theta_dot; seed-papers.md §A.11 item 9).
+derivative has a plus (differentiate the chapter's f; Beard 2007, Sect. 6.1). The process noise is
+the gyro noise mapped through df/d(p, q, r) — for white gyro noise of σ_g per sample of period T_s
+its intensity is σ_g² T_s G G^T = σ_g² T_s diag(1/cos^2(theta), 1) — plus a small Q for model error
+(chapter Sect. 6.1 puts Q directly on phi_dot, theta_dot).
 """
 
 from __future__ import annotations
@@ -30,7 +30,8 @@ __all__ = ["AttitudeEKF", "AttitudeEKFConfig", "accel_jacobian", "accel_model"]
 
 @dataclass(frozen=True)
 class AttitudeEKFConfig:
-    """Tuning of the roll/pitch EKF. Starting points: USU mav_sim / PyUAVSIM (mav.md §6.6)."""
+    """Tuning of the roll/pitch EKF. Starting points: USU mav_sim ``mav_sim/chap8/observer.py`` /
+    PyUAVSIM ``uavsim/observer.py``."""
 
     N: int = 2  # sub-steps per output period (USU and PyUAVSIM use 2)
     q_model: float = 1e-6  # rad^2/s on phi and theta (USU's 1e-6)
@@ -158,7 +159,7 @@ class AttitudeEKF(ContinuousDiscreteEKF):
                      Va: float) -> bool:
         """Measurement update with one accelerometer sample (m/s^2); False if gated out.
 
-        filterpy's update has no gate (reference/mav.md §11), so it runs and its squared
+        filterpy's update has no gate (``filterpy/kalman/EKF.py``), so it runs and its squared
         Mahalanobis distance y^T S^-1 y of the prior innovation decides: above the gate the
         prior estimate and covariance are put back.
         """

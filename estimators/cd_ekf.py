@@ -6,11 +6,11 @@ Euler sub-steps (Algorithm 2 steps 3–6),
     x <- x + (T_out/N) f(x, u);  A <- df/dx at x;  P <- P + (T_out/N)(A P + P A^T + Q_c(x, u)),
 
 where Q_c is the continuous-time process-noise intensity (the chapter's G Q G^T). filterpy's
-``ExtendedKalmanFilter.predict`` is linear only (x = F x + B u; reference/mav.md §11), so it is
-not used. The measurement update is filterpy's ``ExtendedKalmanFilter.update`` unchanged: Joseph
+``ExtendedKalmanFilter.predict`` is linear only (x = F x + B u; ``filterpy/kalman/EKF.py``), so it
+is not used. The measurement update is filterpy's ``ExtendedKalmanFilter.update`` unchanged: Joseph
 form, x of shape (n, 1), z and h(x) of shape (m, 1), R per call (one filter fuses sensors of
 different sizes), ``residual=`` for angle wrapping. Algorithm 2 prints the innovation as
-y - C x; for a nonlinear h we use y - h(x), the standard EKF (seed-papers.md §A.11 item 8).
+y - C x; for a nonlinear h we use y - h(x), the standard EKF (Beard 2007, Algorithm 2, step 13).
 
 Subclasses supply ``f``, ``jacobian_f`` and ``process_noise`` on 1-D float arrays. They may also
 override ``propagate`` with an unrolled scalar version of the same arithmetic (the 2- and 3-state

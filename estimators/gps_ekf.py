@@ -6,8 +6,8 @@ wrapped into [-pi, pi):
 
     pn_dot = Vg cos(chi),  pe_dot = Vg sin(chi),  chi_dot = (q sin(phi) + r cos(phi)) / cos(theta)
 
-chi_dot = psi_dot is exact only without wind or crab (seed-papers.md §A.8); the GPS bias is not
-modelled, so the position error is bounded below by the bias (reference/mav.md §12).
+chi_dot = psi_dot is exact only without wind or crab (Beard 2007, Sect. 6.2); the GPS bias is not
+modelled, so the position error is bounded below by the bias (Beard 2007, Sect. 6.2).
 The process noise is a diagonal Q for the neglected terms plus the gyro noise mapped into
 chi_dot, σ_g² T_s / cos²(theta).
 """

@@ -1,6 +1,6 @@
 """The cascade that turns one sensor reading per physics step into the estimated flight state.
 
-Kinds (DESIGN.md §3):
+Kinds:
 
 - ``"ekf"`` (default) — the chapter's cascade: low-pass-filtered gyros for p, q, r, the
   static and differential pressures inverted for h and Va (Sect. 4), the roll/pitch EKF
@@ -38,7 +38,8 @@ OBSERVER_KINDS = ("ekf", "lpf", "truth")
 
 @dataclass(frozen=True)
 class ObserverConfig:
-    """Filter tuning. Alpha values: between PyUAVSIM's and USU mav_sim's (mav.md §6.6)."""
+    """Filter tuning. Alpha values: between PyUAVSIM's ``uavsim/observer.py`` and USU mav_sim's
+    ``mav_sim/chap8/observer.py``."""
 
     alpha_gyro: float = 0.5  # PyUAVSIM 0.5 (commit 582ba0d), USU 0.7
     alpha_accel: float = 0.7  # USU 0.7 (lpf kind only)

@@ -1,9 +1,9 @@
 """Beard (2007) Figs. 10–11: actual vs EKF-estimated roll/pitch and north/east/course on the
 chapter's test manoeuvre (``mavsoccer reproduce mav-ekf``).
 
-The manoeuvre (seed-papers.md §A.4: ±20° pitch and ±30° roll commands for 13 s, then level) is
-flown by the autopilot on the true state, as the chapter's "full state feedback" does, at the
-Aerosonde's 25 m/s instead of the chapter's 10 m/s (the Aerosonde stalls at 10 m/s; Aviones'
+The manoeuvre (Beard 2007, Sect. 3, pp. 181–182: ±20° pitch and ±30° roll commands for 13 s, then
+level) is flown by the autopilot on the true state, as the chapter's "full state feedback" does, at
+the Aerosonde's 25 m/s instead of the chapter's 10 m/s (the Aerosonde stalls at 10 m/s; Aviones'
 airframe is not given). The cascaded EKFs (roll/pitch, then position/course) and the chapter's
 model inversion (low-pass filters and the unaccelerated-flight accelerometer inversion) see the
 same sensor readings. The paper prints no RMS errors, only the figures and the claims quoted in

@@ -4,7 +4,7 @@ online Kohonen slip map, and our camera tracks and ball planner; ``baselines/scr
 both sides of the field.
 
 The chapter reports that its methods improved the team's play "in experiments that are not
-shown" (Pruter et al. 2007, p. 221; seed-papers B.7), so there is no paper number to meet; this
+shown" (Pruter et al. 2007, p. 221), so there is no paper number to meet; this
 measures the team that the leaderboard's trained agents are compared with. Each opponent plays
 ``matches`` held-out seeds (the protocol's range) half from each side, the same seeds for both
 sides; reported: goals for, against and the difference per match, means with 95 % bootstrap

@@ -28,7 +28,7 @@ __all__ = ["drift_tables", "run"]
 
 N_DIRECTIONS = 12  # the chapter's 12 directions, 30 degrees apart
 SPEED = 1.0  # m/s
-# Pruter et al. 2007, Fig. 6 (seed-papers.md B.3): drift with rotation compensation, about
+# Pruter et al. 2007, Fig. 6: drift with rotation compensation, about
 # -10 ... 15 degrees; Fig. 5: the correction value, about -6 ... 5 (units not stated).
 PAPER_FIG6 = (-10.0, 15.0)
 PAPER_FIG5 = (-6.0, 5.0)

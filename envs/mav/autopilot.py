@@ -1,13 +1,13 @@
 """Successive-loop-closure autopilot (book Ch. 6; mavsim ``controllers/autopilot.py``;
-reference/mav.md §7), with gains computed from the transfer-function coefficients at trim.
+Beard & McLain 2012, Ch. 6), with gains computed from the transfer-function coefficients at trim.
 
 Loops: roll from aileron (PD on the rate), yaw damper (washout on r to rudder), course from roll
 (PI), pitch from elevator (PD on the rate), altitude from pitch (PI), airspeed from throttle
 (PI). The inner loops add the trim surface deflections as feed-forward, so that a zero error
 holds the trim; integrators stop while their output saturates (anti-windup).
 
-**Negative-gain pitfall** (mav.md §7): k_d = (2 ζ ω_φ − a_φ1)/a_φ2 is negative for every
-ω_φ < a_φ1/(2ζ) = 16 rad/s at the Aerosonde's trim — the controller would cancel part of the
+**Negative-gain pitfall** (Beard & McLain 2012, Ch. 6): k_d = (2 ζ ω_φ − a_φ1)/a_φ2 is negative for
+every ω_φ < a_φ1/(2ζ) = 16 rad/s at the Aerosonde's trim — the controller would cancel part of the
 airframe's own roll damping and depend on an exact a_φ1. We clamp k_d at 0 (and likewise any
 other derivative gain whose sign comes out opposite to its plant gain) and accept the extra
 damping; ``AutopilotGains.clamped`` names the gains that were clamped. The negative pitch gains
@@ -29,8 +29,8 @@ __all__ = ["Autopilot", "AutopilotDesign", "AutopilotGains", "compute_gains"]
 @dataclass(frozen=True)
 class AutopilotDesign:
     """Closed-loop design targets. Defaults: PyUAVSIM roll/course, USU pitch/altitude/airspeed
-    and yaw damper (mav.md §7), with the altitude loop slowed from ω_θ/30 to ω_θ/60 so that a
-    waypoint's altitude step does not saturate the pitch command at once."""
+    and yaw damper (Beard & McLain 2012, Ch. 6), with the altitude loop slowed from ω_θ/30 to ω_θ/60
+    so that a waypoint's altitude step does not saturate the pitch command at once."""
 
     wn_roll: float = 7.0
     zeta_roll: float = 0.707
@@ -73,7 +73,8 @@ class AutopilotGains:
 def compute_gains(
     tf: TransferFunctions, design: AutopilotDesign = AutopilotDesign(), g: float = 9.81
 ) -> AutopilotGains:
-    """The book's gain formulas (mav.md §7) at the trim of ``tf`` (Va = Vg = Va_trim)."""
+    """The book's gain formulas (Beard & McLain 2012, Ch. 6) at the trim of ``tf`` (Va = Vg =
+    Va_trim)."""
     d = design
     Va = tf.Va_trim
     clamped: list[str] = []

@@ -1,8 +1,8 @@
 """Six-degree-of-freedom rigid-body dynamics of the Aerosonde, in pure scalar functions.
 
-The model is mavsim's (``models/mav_dynamics_control.py``; reference/mav.md §2): a quaternion
-state ``[pn, pe, pd, u, v, w, e0, e1, e2, e3, p, q, r]`` in NED, air data from the body velocity
-minus the wind, lift and drag with the stall blend and the parabolic drag polar, the McLain
+The model is mavsim's (``models/mav_dynamics_control.py``; Beard & McLain 2012, Ch. 3–4): a
+quaternion state ``[pn, pe, pd, u, v, w, e0, e1, e2, e3, p, q, r]`` in NED, air data from the body
+velocity minus the wind, lift and drag with the stall blend and the parabolic drag polar, the McLain
 motor–propeller equilibrium, and RK4 with quaternion renormalisation.
 
 Everything here works on Python floats and tuples, not numpy arrays: at 100 Hz the physics is
@@ -94,7 +94,7 @@ def air_data(state: State, wind: Wind) -> tuple[float, float, float, float, floa
 
     The steady wind (NED) is rotated into body axes and the body-axis gust added (mavsim
     ``_update_velocity_data``). beta = asin(v_r / sqrt(u_r^2 + w_r^2)) as in mavsim's check; the
-    textbook asin(v_r / Va) misses the chap-4 wind case (reference/mav.md §2).
+    textbook asin(v_r / Va) misses the wind case of mavsim's ``launch_files/chap04/chap4_check.py``.
     """
     e0, e1, e2, e3 = state[6], state[7], state[8], state[9]
     wn, we, wd = wind[0], wind[1], wind[2]
@@ -118,7 +118,8 @@ def air_data(state: State, wind: Wind) -> tuple[float, float, float, float, floa
 def motor_thrust_torque(
     Va: float, delta_t: float, P: AerosondeParams = AEROSONDE
 ) -> tuple[float, float]:
-    """Propeller thrust T_p and torque Q_p (McLain addendum; reference/mav.md §2)."""
+    """Propeller thrust T_p and torque Q_p (the propeller model of McLain's supplement to Beard &
+    McLain 2012, as in mavsim)."""
     rho, D = P.rho, P.D_prop
     v_in = P.V_max * delta_t
     two_pi = 2.0 * math.pi
@@ -142,7 +143,8 @@ def forces_moments(
     """Body forces and moments (fx, fy, fz, Mx, My, Mz) with gravity, plus (T_p, Q_p).
 
     The air data are arguments, not recomputed from the state: mavsim's chap-4 check evaluates
-    its case 2 with stale air data (reference/mav.md §3.1), and the RK4 stages pass fresh ones.
+    its case 2 with stale air data (mavsim ``launch_files/chap04/chap4_check.py``), and the RK4
+    stages pass fresh ones.
     """
     e0, e1, e2, e3 = state[6], state[7], state[8], state[9]
     p, q, r = state[10], state[11], state[12]

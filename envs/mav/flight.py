@@ -1,6 +1,7 @@
 """One simulated flight: truth dynamics, wind, sensors, estimator and autopilot, stepped at 100 Hz.
 
-This is the loop of DESIGN.md §3 without the task: the waypoint env and the reproduction of the
+This is the MAV's loop (docs/architecture.md) without the task: the waypoint env and the
+reproduction of the
 chapter's figures both drive it. Per physics step ``k`` (state x_k, estimate x̂_k):
 
 1. the autopilot (if used) turns its commands and x̂_k into surface deflections δ_k;

@@ -1,4 +1,4 @@
-"""The chapter's test manoeuvre (Beard 2007 Sect. 3, pp. 181–182; seed-papers.md §A.4).
+"""The chapter's test manoeuvre (Beard 2007 Sect. 3, pp. 181–182).
 
 Pitch and roll commands held by the autopilot, airspeed constant:
 

@@ -3,7 +3,7 @@
 A mission starts at ``start`` (north, east, altitude) with heading ``start_heading`` and lists
 4–6 waypoints (north, east, altitude). Legs are 350–600 m long and turn by at most 80°, so a
 fillet of the planner's minimum radius R_min = Va²/(g tan 25°) = 136.6 m (mavsim
-``planner_parameters.py``; reference/mav.md §8) fits on every leg (each end needs
+``parameters/planner_parameters.py``) fits on every leg (each end needs
 R/tan(ϱ/2) ≤ 115 m) and passes within R(1/sin(ϱ/2) − 1) ≤ 42 m of the corner, inside the 75 m
 capture radius. Altitudes change by up to ±25 m a leg (at most 4° of climb at 350 m) within
 60–140 m.

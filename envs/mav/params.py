@@ -2,7 +2,7 @@
 
 Every number is from mavsim ``parameters/aerosonde_parameters.py`` (R. W. Beard & T. W. McLain,
 *Small Unmanned Aircraft*, 2012, companion code ``randybeard/mavsim_public`` at ``a514cf1``),
-restated in ``reference/mav.md`` §1. The inertia combinations Γ1…Γ8 and the roll/yaw moment
+The inertia combinations Γ1…Γ8 and the roll/yaw moment
 coefficients C_p_*, C_r_* are derived from them with the book's formulas (p. 36, p. 62).
 """
 
@@ -16,7 +16,8 @@ __all__ = ["AEROSONDE", "AerosondeParams"]
 
 @dataclass(frozen=True)
 class AerosondeParams:
-    """Mass, inertia, aerodynamic and propulsion data of the Aerosonde (mavsim, §1 of mav.md)."""
+    """Mass, inertia, aerodynamic and propulsion data of the Aerosonde (mavsim
+    ``parameters/aerosonde_parameters.py``)."""
 
     # Physical parameters (mavsim aerosonde_parameters.py).
     mass: float = 11.0

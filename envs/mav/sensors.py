@@ -1,13 +1,13 @@
 """The chapter's sensor models: rate gyros, accelerometers, static and differential pressure,
-and a 1 Hz GPS with a Gauss–Markov bias (Beard 2007 Sect. 2; mavsim ``mav_dynamics_sensors``;
-reference/mav.md §5).
+and a 1 Hz GPS with a Gauss–Markov bias (Beard 2007 Sect. 2; mavsim
+``models/mav_dynamics_sensors.py``; Beard & McLain 2012, Ch. 7).
 
 Default noise levels are mavsim's *legacy* set (the commented block of
 ``parameters/sensor_parameters.py`` and the MATLAB/Simulink versions). We pick it over mavsim's
 current set because its GPS runs at 1 Hz, the chapter's typical period (p. 180) and this
 project's specification, while the current set models a 5 Hz "2017 GPS" with 20× smaller
 noise. We pick it over Beard's Table 2 (Aviones) because Table 2 gives its GPS error as
-constants and sinusoids of unknown frequency (seed-papers.md §A.11 items 3–5), so it cannot be
+constants and sinusoids of unknown frequency (Beard 2007, Sect. 2 and Table 2), so it cannot be
 simulated as printed. The legacy set has no gyro bias (the current file draws one at import
 time, outside any seed); ``gyro_bias_max`` can add one drawn per episode.
 """

@@ -1,6 +1,7 @@
 """Trim solver and the transfer-function coefficients the autopilot gains are computed from.
 
-``compute_trim`` is mavsim's ``compute_trim`` (``models/trim.py``; reference/mav.md §3.2): minimise
+``compute_trim`` is mavsim's ``compute_trim`` (``models/trim.py``; checked by
+``launch_files/chap05/chap5_check.py``): minimise
 ``||x_dot* - f(x, delta)||^2`` over the state and inputs, for the state-derivative entries 3…13
 (pd_dot and the body accelerations, quaternion and rate derivatives), subject to
 ``||(u, v, w)|| = Va``, ``v = 0``, a unit quaternion with ``e1 = e3 = 0`` (zero roll and yaw)
@@ -125,7 +126,8 @@ def compute_trim(
 
 @dataclass(frozen=True)
 class TransferFunctions:
-    """The book's Ch. 5 transfer-function coefficients at a trim point (reference/mav.md §3.2)."""
+    """The book's Ch. 5 transfer-function coefficients at a trim point (Beard & McLain 2012, Ch.
+    5)."""
 
     Va_trim: float
     alpha_trim: float
@@ -151,7 +153,7 @@ def transfer_functions(
     dT/dVa and dT/d(delta_t) are forward differences with step 0.01: that is the step that
     reproduces mavsim's printed 90.279…/−2.3522… (the exact derivative is 89.51). a_V1 uses the
     *linear* drag C_D_0 + C_D_alpha alpha, inconsistent with the parabolic drag of the force
-    model; mavsim does the same (reference/mav.md §3.2), and so do we so that the gains match.
+    model; mavsim does the same, and so do we so that the gains match.
     """
     Va, alpha, _ = air_data(state, _NO_WIND)[:3]
     theta = quaternion_to_euler(*state[6:10])[1]

@@ -1,4 +1,5 @@
-"""Steady wind plus Dryden gusts (book Sect. 4.4; reference/mav.md §4).
+"""Steady wind plus Dryden gusts (Beard & McLain 2012, Sect. 4.4; mavsim
+``models/wind_simulation.py``).
 
 The gust filters are discretised exactly (Van Loan) for the physics step. The book's gains
 (σ √(2Va/(π L)) etc.) give a variance of σ² for white noise of *one-sided* unit spectral

@@ -10,7 +10,7 @@ materials below are chosen for the products:
 
 | pair | restitution | friction |
 |---|---|---|
-| ball - boundary wall | 0.5 (rSim ball bounce 0.5, reference/soccer.md s2.7) | 0.5 |
+| ball - boundary wall | 0.5 (rSim sslconfig.h ball bounce 0.5) | 0.5 |
 | ball - goal wall | 0 (a ball that enters a goal stays in it) | 0.5 |
 | ball - robot | 0.2 | 0.15 |
 | robot - robot | 0.16 | 0.09 |
@@ -52,16 +52,16 @@ UPRIGHT_INERTIA = 1.0e3
 class BallConfig:
     """The ball. SI units; each default names its source."""
 
-    # SSL rules (reference/soccer.md s1.1): an orange golf ball, 46 g, 43 mm across.
+    # SSL rules (RoboCup-SSL/ssl-rules): an orange golf ball, 46 g, 43 mm across.
     mass: float = 0.046
     radius: float = 0.0215
-    # grSim's two-phase ball model (reference/soccer.md s3.1): a ball that is not rolling
+    # grSim's two-phase ball model (RoboCup-SSL/grSim): a ball that is not rolling
     # (just kicked) slides at -14 m/s^2 until its speed falls to 0.7 of the kick speed (5/7 is
     # where a solid sphere starts to roll), then rolls at -0.7 m/s^2.
     sliding_deceleration: float = 14.0
     rolling_deceleration: float = 0.7
     slide_to_roll: float = 0.7
-    # rSim ball bounce 0.5 (reference/soccer.md s2.7), against the boundary walls.
+    # rSim ball bounce 0.5 (robocin/rSim src/robosim/sslconfig.h), against the boundary walls.
     restitution: float = 0.5
 
     def __post_init__(self) -> None:

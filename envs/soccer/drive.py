@@ -7,7 +7,8 @@ positive wheel speed turns the robot counter-clockwise), and its rollers are fre
 d_i = (cos a_i, sin a_i).
 
 The default wheel angles (60, -60, 180 degrees) are the chapter's Eq. 1 read as in
-seed-papers.md B.3 ("derived"): for travel in direction phi at speed v (no spin) the nominal
+Pruter et al. 2007, Sect. 2 (our reading: Eq. 1 prints pi where the direction angle is
+meant): for travel in direction phi at speed v (no spin) the nominal
 rim speeds are r1 = v sin(phi - 60), r2 = v sin(phi + 60), r3 = v sin(phi + 180), which are
 t_i . (cos phi, sin phi) for exactly these angles; wheel 3 is the rear wheel.
 
@@ -43,22 +44,22 @@ class RobotConfig:
     """One robot type. SI units; each default names its source.
 
     The motor's speed loop is a PI loop on the wheel speed (the chapter's robots run "PID servo
-    loops on encoder ticks", seed-papers.md B.2; a P term on tick position is an I term on
-    speed), with back-calculation anti-windup and a torque limit.
+    loops on encoder ticks", Pruter et al. 2007, pp. 201–204; a P term on tick position is an I term
+    on speed), with back-calculation anti-windup and a torque limit.
     """
 
-    # SSL rules (reference/soccer.md s1.1): a robot fits a 0.18 m x 0.15 m cylinder.
+    # SSL rules (RoboCup-SSL/ssl-rules): a robot fits a 0.18 m x 0.15 m cylinder.
     radius: float = 0.09
     height: float = 0.15
-    # ER-Force generation_2020 (reference/soccer.md s1.2): 1.5 kg.
+    # ER-Force (robotics-erlangen/framework config/robots/generation_2020.txt): 1.5 kg.
     mass: float = 1.5
-    # TIGERs Mannheim TDP 2014 (reference/soccer.md s1.2): 51 mm wheels.
+    # TIGERs Mannheim team description paper, RoboCup 2014: 51 mm wheels.
     wheel_radius: float = 0.0255
-    # Pruter et al. 2007, Eq. 1, read as in seed-papers.md B.3 (see the module docstring).
+    # Pruter et al. 2007, Eq. 1, as we read it (see the module docstring).
     wheel_angles: tuple[float, float, float] = (math.pi / 3, -math.pi / 3, math.pi)
     # derived: the wheel contact patch a little inside the 0.09 m body radius.
     wheel_distance: float = 0.08
-    # rSim sslconfig.h (reference/soccer.md s2.7): 1557 rpm at the wheel = 163 rad/s, which is
+    # robocin/rSim src/robosim/sslconfig.h: 1557 rpm at the wheel = 163 rad/s, which is
     # also the maxon EC 45 flat 50 W nominal speed 5170 rpm through rSim's 18:60 gear.
     max_wheel_speed: float = 163.0
     # Wheel + reflected rotor inertia, kg m^2: maxon EC 45 flat 50 W rotor 135 g cm^2 (maxon
@@ -73,20 +74,24 @@ class RobotConfig:
     motor_gain: float = 0.08  # kp, N m s / rad
     motor_integral_gain: float = 0.4  # ki, N m / rad
     # derived: the wheel torque that would give ER-Force's 7 m/s^2 forward hardware
-    # acceleration without slip (reference/soccer.md s1.2): 0.16 N m of traction plus 0.04 N m
-    # for the rotor. It is also about the EC 45 flat 50 W nominal torque 91 mN m x 60/18 x 0.7
-    # gear efficiency. Above the carpet's mu N r = 0.1 N m, so a full-speed step slips.
+    # acceleration without slip (robotics-erlangen/framework config/robots/generation_2020.txt):
+    # 0.16 N m of traction plus 0.04 N m for the rotor. It is also about the EC 45 flat 50 W nominal
+    # torque 91 mN m x 60/18 x 0.7 gear efficiency. Above the carpet's mu N r = 0.1 N m, so a
+    # full-speed step slips.
     motor_torque_limit: float = 0.2
     # The firmware's setpoint ramp, m/s^2: the wheel-speed command vector moves towards the
     # setpoints at most this fast (as rim acceleration of the wheel that changes most), keeping
     # the wheels' ratio, so that a ramped command keeps its direction. derived: between
-    # ER-Force's strategy (3 m/s^2) and hardware (6-7 m/s^2) accelerations (reference/soccer.md
-    # s1.2), just above this robot's forward traction limit with load transfer (about
-    # 3.5 m/s^2 on mu 0.8), so that a full-power start slips, as the chapter's robots did
-    # ("slip happens when a wheel accelerates ... with too little ground friction",
-    # seed-papers.md B.3), while a symmetric robot still drives straight in most directions.
+    # ER-Force's strategy (3 m/s^2) and hardware (6-7 m/s^2) accelerations
+    # (robotics-erlangen/framework config/robots/generation_2020.txt), just above this robot's
+    # forward traction limit with load transfer (about 3.5 m/s^2 on mu 0.8), so that a full-power
+    # start slips, as the chapter's robots did ("slip happens when a wheel accelerates ... with too
+    # little ground friction",
+    # Pruter et al. 2007, Sect. 2), while a symmetric robot still drives straight in most
+    # directions.
     max_acceleration: float = 4.0
-    # grSim / rSim WheelTangentFriction 0.8 (reference/soccer.md s2.7, s3.1).
+    # grSim / rSim WheelTangentFriction 0.8 (rSim src/robosim/sslconfig.h; grSim
+    # src/configwidget.cpp).
     carpet_mu: float = 0.8
     # Rollers across the wheel, viscous, N s/m per wheel. derived: equals grSim/rSim's
     # WheelPerpendicularFriction 0.05 (Coulomb) on a wheel's 4.9 N load at 1 m/s sideways.
@@ -98,19 +103,20 @@ class RobotConfig:
     encoder_ticks_per_rev: float = 2048 * 60 / 18
     # SSL rules: the ball may not leave a kick faster than 6.5 m/s.
     kick_max_speed: float = 6.5
-    # rSim kicker box: 0.08 m wide in front of the robot (reference/soccer.md s2.7).
+    # rSim kicker box: 0.08 m wide in front of the robot (robocin/rSim src/robosim/sslconfig.h).
     kicker_half_width: float = 0.04
     # derived: the ball counts as "at the kicker" with its surface within 2 cm of the front.
     kicker_reach: float = 0.02
-    # ER-Force realism profiles: kicker recharge 0.1 s (reference/soccer.md s3.1).
+    # ER-Force realism profiles: kicker recharge 0.1 s (robotics-erlangen/framework
+    # config/simulator-realism/).
     kicker_recharge: float = 0.1
     # derived: the dribbler holds a 46 g ball through 11 m/s^2 of relative acceleration,
     # above the robot's traction limit, but a bump or a hard turn can still take the ball.
     dribbler_max_force: float = 0.5
     # derived: the time the dribbler needs to pull the ball back to the robot's front.
     dribbler_time_constant: float = 0.05
-    # ER-Force generation_2020 v_max 3 m/s and omega_max 6 rad/s (reference/soccer.md s1.2):
-    # the speeds an action of 1 maps to.
+    # ER-Force generation_2020 v_max 3 m/s and omega_max 6 rad/s (robotics-erlangen/framework
+    # config/robots/generation_2020.txt): the speeds an action of 1 maps to.
     max_speed: float = 3.0
     max_angular_speed: float = 6.0
 
@@ -144,11 +150,11 @@ class VariationConfig:
     """Spreads of the per-robot (and per-wheel) differences drawn at each reset.
 
     Each draw is a standard normal scaled by its spread and clipped at 3 spreads. The chapter
-    reports the drift of its robots (peak |delta phi| up to about 15 degrees, Fig. 6,
-    seed-papers.md B.3) but not their parts; the spreads are our estimates of how such parts
-    differ, chosen so that this model's robots drift as much as the chapter's: over robot
-    seeds 0-23, driving 1 m open loop at 1 m/s in 12 directions, the peak |delta phi| is
-    2.9-12.1 degrees (median 6.6; tests/envs/soccer/test_world_drift.py checks seeds 0-7).
+    reports the drift of its robots (peak |delta phi| up to about 15 degrees, Fig. 6) but not their
+    parts; the spreads are our estimates of how such parts differ, chosen so that this model's
+    robots drift as much as the chapter's: over robot seeds 0-23, driving 1 m open loop at 1 m/s in
+    12 directions, the peak |delta phi| is 2.9-12.1 degrees (median 6.6;
+    tests/envs/soccer/test_world_drift.py checks seeds 0-7).
 
     * ``wheel_radius_std`` 0.5 %: 0.13 mm on a 25.5 mm omni wheel (rubber rollers, wear). A
       1 % difference between two wheels turns the robot by about 5 degrees per metre.
@@ -255,7 +261,7 @@ def wheel_to_body_velocity(wheel_speeds: np.ndarray, config: RobotConfig) -> np.
 
 
 def drift_wheel_speeds(phi: float, speed: float, config: RobotConfig) -> np.ndarray:
-    """The chapter's Eq. 1 (as read in seed-papers.md B.3): rim speeds v sin(phi - 60),
+    """The chapter's Eq. 1 (Pruter et al. 2007, Sect. 2, as we read it): rim speeds v sin(phi - 60),
     v sin(phi + 60), v sin(phi + 180) for travel in robot-frame direction ``phi`` (rad), as
     wheel angular speeds (3,). Equal to ``body_to_wheel_speeds`` for the default angles."""
     rims = speed * np.sin(phi + np.array([-math.pi / 3, math.pi / 3, math.pi]))

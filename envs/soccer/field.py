@@ -23,7 +23,7 @@ __all__ = [
     "wall_boxes",
 ]
 
-# SSL rules (reference/soccer.md s1.1): goal and boundary walls are 0.02 m thick. The boxes the
+# SSL rules (RoboCup-SSL/ssl-rules): goal and boundary walls are 0.02 m thick. The boxes the
 # physics collides with are thicker outwards (COLLISION_WALL_THICKNESS in wall_boxes) so that a
 # 6.5 m/s ball, which moves 5.4 cm per 120 Hz step, can never tunnel through them; the inner
 # faces stand exactly where the rules put them.
@@ -86,14 +86,14 @@ class FieldGeometry:
         return self.width / 2 + self.boundary_margin
 
 
-# Division B: RoboCup-SSL/ssl-rules (reference/soccer.md s1.1): 9 x 6 m, 0.3 m margin, defense
+# Division B: RoboCup-SSL/ssl-rules: 9 x 6 m, 0.3 m margin, defense
 # area 2 x 1 m, goal 1 m wide, 0.18 m deep, walls 0.16 m high, centre circle 1 m across, up to 6
 # robots a side.
 #
-# "paper": Pruter et al. 2007, p. 202 (seed-papers.md B.2): a 5 m x 4 m field, 5 robots a side.
+# "paper": Pruter et al. 2007, p. 202: a 5 m x 4 m field, 5 robots a side.
 # The chapter gives no goal or defense-area sizes; we take those of the SSL's smallest
-# simulated field, rSim field_type 2 (reference/soccer.md s2.6: 6 x 4 m, goal 0.7 m, defense
-# area 2.0 x 0.8 m, goal depth 0.18, height 0.16, margin 0.3 m), and the rules' 1 m centre
+# simulated field, rSim field_type 2 (robocin/rSim src/robosim/sslconfig.h: 6 x 4 m, goal 0.7 m,
+# defense area 2.0 x 0.8 m, goal depth 0.18, height 0.16, margin 0.3 m), and the rules' 1 m centre
 # circle.
 FIELD_PRESETS: dict[str, FieldGeometry] = {
     "paper": FieldGeometry(

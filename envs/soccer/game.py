@@ -70,7 +70,7 @@ class GameConfig:
     latency: LatencyConfig = field(default_factory=lambda: latency_profile("paper"))
     vision: VisionConfig = field(default_factory=lambda: vision_preset("paper"))
     referee: RefereeConfig | None = field(default_factory=RefereeConfig)
-    physics_hz: int = 120  # DESIGN.md Sect. 4: 120 Hz where the traction model stays stable
+    physics_hz: int = 120  # 120 Hz: the traction model stays stable there (tests/envs/soccer)
     frame_hz: int = 30  # Pruter et al. Sect. 3.2: 30 camera frames/s, one agent step per frame
 
     def __post_init__(self) -> None:

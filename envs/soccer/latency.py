@@ -103,9 +103,10 @@ LATENCY_PROFILES: dict[str, LatencyConfig] = {
     # Pruter et al. 2007, Sect. 3.2 and p. 211: 7 frames = 234 ms camera to wheel, robot
     # response included; DECT jitter up to 8 ms.
     "paper": LatencyConfig(vision_frames=4, command_delay_s=0.08, jitter_s=0.008, name="paper"),
-    # ER-Force simulator "Realistic" profile (reference/soccer.md Sect. 3.1): 35 ms vision delay
-    # (one 30 fps frame here) + 10 ms processing + 3 ms command delay; radio under 4.5 ms for six
-    # robots (RoboCIn, arXiv 2106.14617). About 45 ms of transport in all.
+    # ER-Force simulator "Realistic" profile (robotics-erlangen/framework
+    # config/simulator-realism/Realistic.txt): 35 ms vision delay (one 30 fps frame here) + 10 ms
+    # processing + 3 ms command delay; radio under 4.5 ms for six robots (RoboCIn, arXiv
+    # 2106.14617). About 45 ms of transport in all.
     "ssl-2024": LatencyConfig(
         vision_frames=1, command_delay_s=0.013, jitter_s=0.0045, name="ssl-2024"
     ),

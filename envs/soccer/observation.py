@@ -5,8 +5,8 @@ Each team sees the field rotated so that it attacks +x: yellow's view is the wor
 right-handed, so one policy can play either side. Robot-frame quantities (wheel speeds, commands)
 need no mirroring.
 
-Normalisation (the rSoccer conventions of reference/soccer.md Sect. 2.3, without its deg/rad
-bug): positions by the half extent of the area inside the walls (field + boundary margin),
+Normalisation (the conventions of robocin/rSoccer rsoccer_gym/ssl/ssl_gym_base.py, without its
+deg/rad bug): positions by the half extent of the area inside the walls (field + boundary margin),
 headings as (sin, cos), linear velocities by the robot's ``max_speed``, angular velocity by its
 ``max_angular_speed`` (both rad/s), wheel speeds by the maximum wheel speed; every value is
 clipped to ``[-OBS_BOUND, OBS_BOUND]``.

@@ -3,7 +3,7 @@
 It watches the simulator's truth (a human referee sees the real ball, not the camera), once per
 frame, and tells the game loop what to do; the game loop moves the bodies.
 
-Rules (simplified from the SSL rules, reference/soccer.md Sect. 1.1):
+Rules (simplified from the SSL rules, RoboCup-SSL/ssl-rules):
 
 - **Goal**: the whole ball has crossed the goal line between the posts (|y| < goal_width / 2).
   Blue attacks +x, yellow attacks -x. After a goal, both teams take the kick-off formation and the

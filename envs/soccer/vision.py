@@ -64,7 +64,8 @@ class VisionConfig:
 
 VISION_PRESETS: dict[str, VisionConfig] = {
     # The chapter's 30 fps camera of 2007 gives no noise figures; grSim's noise model (3 mm, 2 deg)
-    # with ER-Force's dropout rates (robots 2 %, ball 5 %), reference/soccer.md Sect. 3.1.
+    # with ER-Force's dropout rates (robots 2 %, ball 5 %), robotics-erlangen/framework
+    # config/simulator-realism/Realistic.txt.
     "paper": VisionConfig(name="paper"),
     # ER-Force simulator "Realistic" profile: sigma 1.3 mm robots, 1.4 mm ball, 0.01 rad heading;
     # missing detections 2 % robots, 5 % ball (config/simulator-realism/Realistic.txt).

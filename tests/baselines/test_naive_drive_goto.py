@@ -1,4 +1,5 @@
-"""The naive OmniDrive and OmniGoTo agents (room A's baselines' "before")."""
+"""The naive OmniDrive and OmniGoTo agents (the "before" of the chapter's drift and stopping
+figures)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """EKF accuracy against the truth, and the covariance's health over long flights.
 
-The chapter's test manoeuvre (seed-papers.md §A.4) is flown at the Aerosonde's 25 m/s, not the
+The chapter's test manoeuvre (Beard 2007, Sect. 3) is flown at the Aerosonde's 25 m/s, not the
 chapter's 10 m/s (the Aerosonde stalls there), by the autopilot on the true state, in no wind
 (the chapter names none). The mission is flown by the guidance baseline on the EKF's estimate in
 light wind. Both compare the EKF with the chapter's model inversion on the same sensor data.

@@ -40,7 +40,7 @@ def test_attitude_jacobians_match_finite_differences(seed):
 
 
 def test_seed_sign_of_df_dx_is_corrected():
-    """seed-papers §A.7: the seed prints (q sin(phi) - r cos(phi))/cos^2(theta); d/dtheta of
+    """Beard 2007, p. 196 prints (q sin(phi) - r cos(phi))/cos^2(theta); d/dtheta of
     q sin(phi) tan(theta) + r cos(phi) tan(theta) has a plus."""
     ekf = AttitudeEKF(0.01, 0.002)
     phi, theta, q, r = 0.4, 0.3, 0.2, 0.5

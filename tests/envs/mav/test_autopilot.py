@@ -1,4 +1,5 @@
-"""Autopilot gains from the book's formulas (reference/mav.md §7) and closed-loop behaviour."""
+"""Autopilot gains from the book's formulas (Beard & McLain 2012, Ch. 6) and closed-loop
+behaviour."""
 
 from __future__ import annotations
 

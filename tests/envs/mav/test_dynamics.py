@@ -1,4 +1,5 @@
-"""Force/moment model and kinematics vs mavsim's chap-4 check values (reference/mav.md §3.1)."""
+"""Force/moment model and kinematics vs mavsim's ``launch_files/chap04/chap4_check.py`` check
+values."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Trim and transfer-function coefficients against mavsim's chap-5 check (reference/mav.md §3.2)."""
+"""Trim and transfer-function coefficients against mavsim's
+``launch_files/chap05/chap5_check.py``."""
 
 from __future__ import annotations
 

@@ -44,7 +44,7 @@ def test_pure_spin_turns_every_wheel_alike_and_translation_sums_to_zero():
 
 
 def test_equation_1_is_the_nominal_inverse_kinematics():
-    """Pruter et al. Eq. 1 as read in seed-papers B.3: r1 = v sin(phi - 60), r2 = v sin(phi +
+    """Pruter et al. Eq. 1 as we read it: r1 = v sin(phi - 60), r2 = v sin(phi +
     60), r3 = v sin(phi + 180) = -r1 - r2, in each of the chapter's 12 directions."""
     for k in range(12):
         phi = 2 * math.pi * k / 12

@@ -210,7 +210,7 @@ def test_contacts_report_touching_robots_and_ball(world):
 
 
 def test_every_pybullet_call_names_its_client():
-    """Static audit of the world room's modules: each call of a pybullet function -- p.<f>(...)
+    """Static audit of the soccer world's modules: each call of a pybullet function -- p.<f>(...)
     or a local alias of one -- passes physicsClientId (p.connect creates the client)."""
     for module in (world_module, bodies_module):
         tree = ast.parse(Path(inspect.getfile(module)).read_text())
