@@ -1,0 +1,193 @@
+"""Hybrid agents: a learned residual on a hand-built agent's action.
+
+A residual policy (Johannink et al. 2019, "Residual Reinforcement Learning for Robot Control",
+ICRA; Silver et al. 2018, "Residual Policy Learning") keeps what a hand-built controller already
+does well and learns only a bounded correction::
+
+    env action = clip(base action + scale * policy action, action space)
+
+and it sees the env's observation with the base action appended, so that it knows what it
+corrects. With a zero policy output the hybrid plays exactly as its base, so training starts
+from the baseline's score (SB3's policies start near zero: their action layer is initialised
+with gain 0.01).
+
+One ``ResidualCore`` turns observations and actions in both places that need it: the training
+wrapper (``ResidualWrapper``, a ``gymnasium.Wrapper`` that RL Zoo3 or SB3 can train through)
+and the leaderboard player (``ResidualAgent``), so the two cannot drift apart. The base agent
+acts on the env's own observation and info, exactly as it does alone; it is called once per
+step, on the step's observation.
+
+Training may add shaping to the env's reward (``ResidualSpec.shaping``); the leaderboard scores
+the env's metrics only.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+__all__ = [
+    "HYBRIDS",
+    "ResidualAgent",
+    "ResidualCore",
+    "ResidualSpec",
+    "ResidualWrapper",
+    "mav_cross_track_shaping",
+]
+
+
+@dataclass(frozen=True)
+class ResidualSpec:
+    """A hybrid: which baseline it corrects, by how much at most, and its training shaping.
+
+    ``scale`` is the largest correction per action dimension, in the env's action units (a
+    residual of 1 moves the action by ``scale``). ``shaping`` names a function of the unwrapped
+    env and the step's info that returns a reward term added during training only.
+    """
+
+    name: str
+    env_id: str
+    base: str
+    scale: tuple[float, ...]
+    shaping: str | None = None
+    shaping_weight: float = 0.0
+    description: str = ""
+
+
+def mav_cross_track_shaping(env: Any, info: dict[str, Any]) -> float:
+    """Minus the true horizontal distance to the active leg, per 100 m (one agent step).
+
+    The leaderboard's MAVWaypoint metric is the mean of this distance over the flight, so the
+    shaping pays for what is scored; the env's own reward pays for progress along the mission.
+    Training reads the truth here as a privileged reward signal; the policy never sees it.
+    """
+    from mavsoccer.envs.mav.mission import segment_distance
+
+    mission = info["mission"]
+    path = np.vstack([np.asarray(mission["start"], dtype=float)[None, :],
+                      np.asarray(mission["waypoints"], dtype=float)])
+    active = min(int(mission["active_index"]), len(path) - 2)
+    truth = info["truth"]
+    return -segment_distance(truth["pn"], truth["pe"], path[active], path[active + 1]) / 100.0
+
+
+_SHAPING: dict[str, Callable[[Any, dict[str, Any]], float]] = {
+    "mav_cross_track": mav_cross_track_shaping,
+}
+
+MAV = "mavsoccer/MAVWaypoint-v0"
+
+HYBRIDS: dict[str, ResidualSpec] = {
+    spec.name: spec
+    for spec in (
+        # Attitude mode: corrections of at most 15 deg roll, 5 deg pitch and 2.1 m/s airspeed on
+        # the guidance law's commands (a residual of 1 is 1/3, 1/5 and 0.3 of the full range).
+        ResidualSpec("residual_guidance", MAV, "guidance", (1.0 / 3.0, 0.2, 0.3),
+                     shaping="mav_cross_track", shaping_weight=1.0,
+                     description="PPO residual on the guidance law's roll/pitch/airspeed"),
+    )
+}
+
+
+class ResidualCore:
+    """Observation and action maps of a residual hybrid around one base agent."""
+
+    def __init__(self, env: gym.Env, spec: ResidualSpec, base_agent: Any | None = None) -> None:
+        from mavsoccer.baselines import make_agent
+
+        space = env.action_space
+        if not isinstance(space, spaces.Box) or len(space.shape) != 1:
+            raise ValueError(f"residual hybrids need a flat Box action space, got {space}")
+        if len(spec.scale) != space.shape[0]:
+            raise ValueError(f"{spec.name}: scale has {len(spec.scale)} entries, the env's "
+                             f"action has {space.shape[0]}")
+        obs_space = env.observation_space
+        if not isinstance(obs_space, spaces.Box) or len(obs_space.shape) != 1:
+            raise ValueError(f"residual hybrids need a flat Box observation, got {obs_space}")
+        self.spec = spec
+        self.base = base_agent if base_agent is not None else make_agent(spec.base, env)
+        self.low = space.low.astype(np.float64)
+        self.high = space.high.astype(np.float64)
+        self.scale = np.asarray(spec.scale, dtype=np.float64)
+        n_obs, n_act = obs_space.shape[0], space.shape[0]
+        self.observation_space = spaces.Box(
+            low=np.concatenate([obs_space.low, self.low]).astype(np.float32),
+            high=np.concatenate([obs_space.high, self.high]).astype(np.float32),
+            shape=(n_obs + n_act,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(n_act,), dtype=np.float32)
+        self._base_action = np.zeros(n_act)
+
+    def reset(self, seed: int | None = None) -> None:
+        self.base.reset(seed=seed)
+
+    def observe(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """The policy's observation; asks the base agent for this step's action."""
+        base = np.asarray(self.base.act(observation, info), dtype=np.float64).reshape(-1)
+        self._base_action = np.clip(base, self.low, self.high)
+        return np.concatenate([np.asarray(observation, dtype=np.float32),
+                               self._base_action.astype(np.float32)])
+
+    def action(self, residual: np.ndarray) -> np.ndarray:
+        """The env action for the policy's ``residual`` (clipped to [-1, 1] first)."""
+        r = np.asarray(residual, dtype=np.float64).reshape(-1)
+        if r.shape != self.scale.shape or not np.all(np.isfinite(r)):
+            raise ValueError(f"{self.spec.name}: residual must be a finite array of shape "
+                             f"{self.scale.shape}, got {np.shape(residual)}")
+        r = np.clip(r, -1.0, 1.0)
+        return np.clip(self._base_action + self.scale * r, self.low, self.high).astype(
+            np.float32)
+
+
+class ResidualWrapper(gym.Wrapper):
+    """The env as a residual policy sees it during training (``HYBRIDS[name]``).
+
+    ``gym.make(spec.env_id, ...)`` wrapped in this is what RL Zoo3's ``env_wrapper`` or SB3's
+    ``make_vec_env(wrapper_class=...)`` train on.
+    """
+
+    def __init__(self, env: gym.Env, name: str = "residual_guidance",
+                 shaping: bool = True) -> None:
+        super().__init__(env)
+        if name not in HYBRIDS:
+            raise ValueError(f"unknown hybrid {name!r}; known: {', '.join(sorted(HYBRIDS))}")
+        self.spec_ = spec = HYBRIDS[name]
+        self.core = ResidualCore(env, spec)
+        self.observation_space = self.core.observation_space
+        self.action_space = self.core.action_space
+        self._shaping = _SHAPING[spec.shaping] if (shaping and spec.shaping) else None
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        obs, info = self.env.reset(seed=seed, options=options)
+        self.core.reset(seed=seed)
+        return self.core.observe(obs, info), info
+
+    def step(self, action: np.ndarray):
+        obs, reward, terminated, truncated, info = self.env.step(self.core.action(action))
+        if self._shaping is not None:
+            term = self.spec_.shaping_weight * self._shaping(self.env.unwrapped, info)
+            if math.isfinite(term):
+                reward = float(reward) + term
+        return self.core.observe(obs, info), reward, terminated, truncated, info
+
+
+class ResidualAgent:
+    """A trained residual policy on its base agent, as a leaderboard player."""
+
+    def __init__(self, env: gym.Env, name: str, policy_act: Callable[[np.ndarray], np.ndarray]):
+        if name not in HYBRIDS:
+            raise ValueError(f"unknown hybrid {name!r}; known: {', '.join(sorted(HYBRIDS))}")
+        self.core = ResidualCore(env, HYBRIDS[name])
+        self._policy_act = policy_act
+
+    def reset(self, seed: int | None = None) -> None:
+        self.core.reset(seed=seed)
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        residual = self._policy_act(self.core.observe(observation, info))
+        return self.core.action(residual)

@@ -1,0 +1,79 @@
+"""Residual hybrids: a zero residual plays exactly as the base agent; corrections are bounded."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import mavsoccer.envs  # noqa: F401
+from mavsoccer.agents.hybrids import HYBRIDS, ResidualAgent, ResidualWrapper
+from mavsoccer.baselines import make_agent
+from mavsoccer.envs.mav.mission import segment_distance
+
+MAV = "mavsoccer/MAVWaypoint-v0"
+STEPS = 150
+
+
+def _play(env, agent, seed, steps=STEPS):
+    obs, info = env.reset(seed=seed)
+    agent.reset(seed=seed)
+    trace = []
+    for _ in range(steps):
+        obs, reward, terminated, truncated, info = env.step(agent.act(obs, info))
+        trace.append((info["truth"]["pn"], info["truth"]["pe"], info["truth"]["h"], reward))
+        if terminated or truncated:
+            break
+    return np.array(trace)
+
+
+def test_zero_residual_flies_exactly_as_the_guidance_law():
+    env = gym.make(MAV)
+    hybrid = ResidualAgent(env, "residual_guidance", lambda obs: np.zeros(3, np.float32))
+    with_hybrid = _play(env, hybrid, seed=7)
+    alone = _play(env, make_agent("guidance", env), seed=7)
+    np.testing.assert_array_equal(with_hybrid, alone)
+
+
+def test_corrections_are_bounded_by_the_scale_and_the_action_space():
+    env = gym.make(MAV)
+    spec = HYBRIDS["residual_guidance"]
+    agent = ResidualAgent(env, "residual_guidance", lambda obs: np.full(3, 5.0, np.float32))
+    base = make_agent("guidance", env)
+    obs, info = env.reset(seed=3)
+    agent.reset(seed=3)
+    base.reset(seed=3)
+    expected = np.clip(np.asarray(base.act(obs, info)) + np.asarray(spec.scale), -1.0, 1.0)
+    np.testing.assert_allclose(agent.act(obs, info), expected, rtol=0, atol=1e-6)
+
+
+def test_a_bad_residual_is_refused_with_the_expected_shape():
+    env = gym.make(MAV)
+    agent = ResidualAgent(env, "residual_guidance", lambda obs: np.zeros(2, np.float32))
+    obs, info = env.reset(seed=0)
+    agent.reset(seed=0)
+    with pytest.raises(ValueError, match=r"shape \(3,\)"):
+        agent.act(obs, info)
+    nan_agent = ResidualAgent(env, "residual_guidance", lambda obs: np.full(3, np.nan))
+    with pytest.raises(ValueError, match="finite"):
+        nan_agent.act(obs, info)
+
+
+def test_training_wrapper_sees_the_base_action_and_pays_minus_the_cross_track():
+    env = gym.make(MAV)
+    wrapped = ResidualWrapper(gym.make(MAV))
+    plain_reward_env = ResidualWrapper(gym.make(MAV), shaping=False)
+    obs, info = wrapped.reset(seed=11)
+    plain_reward_env.reset(seed=11)
+    assert wrapped.observation_space.contains(obs)
+    assert obs.shape[0] == env.observation_space.shape[0] + env.action_space.shape[0]
+    for _ in range(40):
+        action = np.array([0.5, -0.2, 0.1], np.float32)
+        obs, reward, *_, info = wrapped.step(action)
+        _, plain, *_ = plain_reward_env.step(action)
+        mission = info["mission"]
+        path = np.vstack([np.asarray(mission["start"])[None, :], mission["waypoints"]])
+        k = int(mission["active_index"])
+        distance = segment_distance(info["truth"]["pn"], info["truth"]["pe"], path[k],
+                                    path[k + 1])
+        assert reward == pytest.approx(plain - distance / 100.0, abs=1e-9)
