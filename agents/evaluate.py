@@ -17,6 +17,7 @@ import numpy as np
 
 import mavsoccer.envs  # noqa: F401  (registers the env ids)
 from mavsoccer.baselines import Agent
+from mavsoccer.baselines.rollout import play_episode as rollout
 
 __all__ = [
     "HELD_OUT_SEED_BASE",
@@ -53,19 +54,9 @@ def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
 
 
 def play_episode(env: gym.Env, agent: Agent, seed: int) -> dict[str, Any]:
-    """One episode from ``env.reset(seed=seed)``; returns seed, return, length and metrics."""
-    observation, info = env.reset(seed=seed)
-    agent.reset(seed=seed)
-    episode_return, length = 0.0, 0
-    while True:
-        action = agent.act(observation, info)
-        observation, reward, terminated, truncated, info = env.step(action)
-        episode_return += float(reward)
-        length += 1
-        if terminated or truncated:
-            break
-    metrics = env.unwrapped.episode_metrics()
-    return {"seed": seed, "return": episode_return, "length": length, **metrics}
+    """One episode from ``env.reset(seed=seed)`` (``baselines.rollout``); the protocol's row:
+    seed, return, length and the env's metrics."""
+    return rollout(env, agent, seed).row()
 
 
 def summarise(episodes: Iterable[dict[str, Any]]) -> dict[str, float]:

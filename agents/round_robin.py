@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -22,8 +22,9 @@ from mavsoccer.agents.evaluate import HELD_OUT_SEED_BASE, make_env, map_jobs
 from mavsoccer.agents.ratings import MatchResult, elo_ratings, openskill_ratings
 from mavsoccer.agents.stats import bootstrap_interval
 from mavsoccer.baselines import AsOpponent
+from mavsoccer.baselines.rollout import play_episode
 
-__all__ = ["RoundRobinConfig", "TeamEntry", "play_match", "run_round_robin"]
+__all__ = ["RoundRobinConfig", "TeamEntry", "match_env", "play_match", "run_round_robin"]
 
 SOCCER = "mavsoccer/OmniSoccer5v5-v0"
 
@@ -55,22 +56,39 @@ class TeamEntry:
         return PolicyAgent(env, self.source)
 
 
+class _OpponentSeat:
+    """The env's opponent, seated once the env exists: the team agent is built on the match's
+    own env (its config, layout and spaces), so no second pybullet world is opened to build it."""
+
+    def __init__(self) -> None:
+        self.agent: Any = None
+
+    def reset(self, seed: int | None = None) -> None:
+        self.agent.reset(seed=seed)
+
+    def act(self, observations: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        return self.agent.act(observations, info)
+
+
+def match_env(opponent: Callable[[Any], Any], team: str, **env_kwargs: Any) -> Any:
+    """An ``OmniSoccer5v5-v0`` env whose ``team`` the caller plays, its other team played by
+    ``opponent(env)`` (a team agent of the gym view, built on this env)."""
+    seat = _OpponentSeat()
+    env = make_env(SOCCER, opponent=seat, team=team, **env_kwargs)
+    try:
+        seat.agent = AsOpponent(opponent(env))
+    except BaseException:
+        env.close()
+        raise
+    return env
+
+
 def play_match(row: TeamEntry, column: TeamEntry, side: str, seed: int,
                env_kwargs: dict[str, Any]) -> MatchResult:
     """One match of ``row`` (playing ``side``) against ``column``."""
-    probe = make_env(SOCCER, **env_kwargs)  # the opponent agent is built on the same spaces
-    opponent = AsOpponent(column.make(probe))
-    probe.close()
-    env = make_env(SOCCER, opponent=opponent, team=side, **env_kwargs)
+    env = match_env(column.make, side, **env_kwargs)
     try:
-        agent = row.make(env)
-        observation, info = env.reset(seed=seed)
-        agent.reset(seed=seed)
-        while True:
-            observation, _, terminated, truncated, info = env.step(agent.act(observation, info))
-            if terminated or truncated:
-                break
-        metrics = env.unwrapped.episode_metrics()
+        metrics = play_episode(env, row.make(env), seed).metrics
     finally:
         env.close()
     goals_for, goals_against = int(metrics["goals_for"]), int(metrics["goals_against"])

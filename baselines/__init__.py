@@ -49,7 +49,7 @@ _SPECS = (
               "position controller that trusts the delayed pose"),
     AgentSpec("odometry_goto", "mavsoccer.baselines.latency:OdometryGoToAgent", (GOTO,),
               "position controller on the wheel-odometry dead-reckoned pose"),
-    AgentSpec("mlp_goto", "mavsoccer.baselines.latency:MLPGoToAgent", (GOTO,),
+    AgentSpec("mlp_goto", "mavsoccer.baselines.mlp_training:MLPGoToAgent", (GOTO,),
               "position controller on the MLP-predicted pose (Pruter et al. Sect. 3)"),
     AgentSpec("straight_navigate", "mavsoccer.baselines.naive:StraightNavigateAgent", (NAVIGATE,),
               "drive straight at the goal"),

@@ -2,29 +2,26 @@
 
 Pruter et al. (2007) meet the 7-frame (234 ms) latency of their system twice: on the PC, a
 feed-forward network predicts the robot's pose 7 frames ahead (Sect. 3.3, Figs. 15-16); on the
-robot, wheel odometry is added to the camera pose (Sect. 4.1, Fig. 17). The predictors, the
-pattern logs they are judged on and the network's training are in ``prediction.py``; this module
-runs the same position controller (``naive.GoToController``) on each prediction, so that the
-agents differ only in the pose they trust:
+robot, wheel odometry is added to the camera pose (Sect. 4.1, Fig. 17). The predictors are in
+``prediction.py``; this module runs the same position controller (``naive.GoToController``) on
+each prediction, so that the agents differ only in the pose they trust:
 
 * ``PredictorGoToAgent``: the controller on any ``prediction.PosePredictor``;
 * ``OdometryGoToAgent`` (``odometry_goto``): on the dead-reckoned pose (Sect. 4.1);
-* ``MLPGoToAgent`` (``mlp_goto``): on the network's prediction (Sect. 3.3), trained at
-  construction on patterns from a copy of the env.
+* ``mlp_training.MLPGoToAgent`` (``mlp_goto``): on the network's prediction (Sect. 3.3); it
+  lives beside the network's training, which this module's agents drive.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from mavsoccer.baselines.mlp_predictor import MLPPredictor
 from mavsoccer.baselines.naive import GoToController, GoToGains, body_velocity_to_action
 from mavsoccer.baselines.prediction import PoseHistory, PosePredictor, make_pose_predictor
 
-__all__ = ["MLPGoToAgent", "OdometryGoToAgent", "PredictorGoToAgent"]
+__all__ = ["OdometryGoToAgent", "PredictorGoToAgent"]
 
 
 class PredictorGoToAgent:
@@ -62,18 +59,3 @@ class OdometryGoToAgent(PredictorGoToAgent):
 
     def __init__(self, env: Any, gains: GoToGains | None = None) -> None:
         super().__init__(env, make_pose_predictor("odometry", env), gains)
-
-
-class MLPGoToAgent(PredictorGoToAgent):
-    """``mlp_goto``: the controller on the network's prediction (Sect. 3.3). The network is
-    trained at construction on patterns from a copy of the env (``episodes`` OmniGoTo runs
-    give the chapter's 800 + 400 patterns; 1 to 3 s of CPU); ``variant="mlp_commands"`` also
-    feeds it the commands sent."""
-
-    def __init__(self, env: Any, gains: GoToGains | None = None, variant: str = "mlp",
-                 model: MLPPredictor | str | Path | None = None, seed: int = 0,
-                 episodes: int = 20) -> None:
-        if variant not in ("mlp", "mlp_commands"):
-            raise ValueError(f"variant must be 'mlp' or 'mlp_commands', got {variant!r}")
-        kwargs = {} if model is not None else {"seed": seed, "episodes": episodes}
-        super().__init__(env, make_pose_predictor(variant, env, model=model, **kwargs), gains)

@@ -1,5 +1,4 @@
-"""Pose predictors through the camera-to-wheel latency, the data they are judged and trained on,
-and the training of the chapter's network.
+"""Pose predictors through the camera-to-wheel latency.
 
 Pruter et al. (2007) meet the 7-frame (234 ms) latency of their system twice: on the PC, a
 feed-forward network predicts the robot's pose 7 frames ahead from the last camera poses and the
@@ -35,18 +34,14 @@ over "the latency"; here the encoders cover the frames since the capture (they a
 delay), and the frames until the predicted instant are covered by the commands already in
 flight, assumed to act as commanded.
 
-The networks are trained on patterns from ``OmniGoTo-v0`` runs (``collect_goto_log``): camera
-poses only (label: the camera pose ``horizon`` frames later, no truth), collected while the
-robot is driven by ``GoToController`` on the odometry prediction with the position gain drawn
-per episode (so that the data cover slow and brisk approaches). 800 training and 400 test
-patterns (the chapter's "800 plus 400"), batch gradient descent with eta = 1/2000 for at most
-10,000 iterations (``MLPPredictor`` defaults).
+The networks (``mlp_predictor.MLPPredictor``) are trained on patterns from ``OmniGoTo-v0`` runs;
+collecting those runs and training on them is ``mlp_training.py``, which sits above the agents
+that drive the runs (this module is imported by them, and imports none of them).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -65,30 +60,22 @@ from mavsoccer.baselines.mlp_predictor import (
     decode_prediction,
     encode_input,
     load_mlp,
-    make_patterns,
 )
 
 __all__ = [
     "PREDICTOR_KINDS",
     "ConstantVelocityPredictor",
-    "GoToLog",
     "MLPPosePredictor",
     "NoPrediction",
     "OdometryPredictor",
     "PoseHistory",
     "PosePredictor",
-    "collect_goto_log",
     "command_horizon",
     "default_horizon",
-    "make_goto_copy",
     "make_pose_predictor",
-    "predict_on_log",
-    "split_patterns",
-    "train_mlp_predictor",
 ]
 
 PREDICTOR_KINDS = ("none", "constant_velocity", "odometry", "mlp", "mlp_commands")
-DATA_SEED_BASE = 3_500_000  # episode seeds of pattern collection: outside the protocol's ranges
 
 
 # --------------------------------------------------------------------------------- histories
@@ -318,155 +305,6 @@ class MLPPosePredictor(PosePredictor):
         return decode_prediction(self.model.predict(x), poses[-1])
 
 
-# --------------------------------------------------------------------------------- data
-@dataclass
-class GoToLog:
-    """Per agent step of some OmniGoTo episodes, concatenated with ``episode`` ids: the camera
-    report (``poses`` (T, 3)) and whether it was fresh, the target pose, the last H commands
-    sent before the step (``commands`` (T, 3 H), robot frame SI), the encoder speeds (T, 3) and
-    the commands in flight (list of dicts). Truth is kept apart (``truth`` (T, 3)) for analysis
-    only; no predictor is trained on it."""
-
-    poses: np.ndarray
-    fresh: np.ndarray
-    targets: np.ndarray
-    commands: np.ndarray
-    encoders: np.ndarray
-    in_flight: list
-    ages: np.ndarray
-    episode: np.ndarray
-    truth: np.ndarray
-
-    def patterns(self, horizon: int, with_commands: bool = False
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(X, Y, step index) of every pattern whose four camera poses were fresh detections."""
-        xs, ys, idx = [], [], []
-        for ep in np.unique(self.episode):
-            rows = np.flatnonzero(self.episode == ep)
-            extra = self.commands[rows] if with_commands else None
-            x, y = make_patterns(self.poses[rows], self.targets[rows], horizon, extra)
-            t = np.arange(2, rows.size - horizon)
-            if t.size == 0:
-                continue
-            fresh = self.fresh[rows]
-            ok = fresh[t] & fresh[t - 1] & fresh[t - 2] & fresh[t + horizon]
-            xs.append(x[ok])
-            ys.append(y[ok])
-            idx.append(rows[t[ok]])
-        width = 9 + (self.commands.shape[1] if with_commands else 0)
-        if not xs:
-            return np.zeros((0, width)), np.zeros((0, 3)), np.zeros(0, dtype=int)
-        return np.concatenate(xs), np.concatenate(ys), np.concatenate(idx)
-
-
-def predict_on_log(predictor: PosePredictor, log: GoToLog, steps: np.ndarray) -> np.ndarray:
-    """``predictor``'s predictions (n, 3) at the given rows of ``log``, from what the robot knew
-    there (the camera poses of the episode up to the row, its encoders, commands in flight and
-    the last commands sent)."""
-    out = np.zeros((len(steps), 3))
-    n_commands = log.commands.shape[1] // 3
-    for j, i in enumerate(np.asarray(steps, dtype=int)):
-        first = int(np.flatnonzero(log.episode == log.episode[i])[0])
-        lo = max(first, i - 15)
-        out[j] = predictor.predict(
-            log.poses[lo:i + 1], log.in_flight[i], log.encoders[lo:i + 1], log.targets[i],
-            int(log.ages[i]), log.commands[i].reshape(n_commands, 3))
-    return out
-
-
-def make_goto_copy(env: Any) -> Any:
-    """A fresh ``OmniGoToEnv`` with ``env``'s configuration (wrapped or not)."""
-    from mavsoccer.envs.soccer.goto_env import OmniGoToEnv
-
-    u = env.unwrapped
-    config = u.config
-    return OmniGoToEnv(
-        distance_range=u.distance_range, position_tolerance_m=u.position_tolerance_m,
-        heading_tolerance_rad=u.heading_tolerance_rad, hold_s=u.hold_frames * u.frame_dt,
-        terminate_on_settle=u.terminate_on_settle, field=config.field,
-        latency=config.latency, vision=config.vision, variation=config.variation,
-        robot=config.robot, physics_hz=config.physics_hz, robot_seed=u.robot_seed,
-        time_limit_s=u.time_limit_s, n_per_team=config.n_per_team)
-
-
-def collect_goto_log(env: Any, episodes: int, seed: int = DATA_SEED_BASE,
-                     gain_range: tuple[float, float] = (1.0, 4.0),
-                     n_commands: int | None = None,
-                     driver: PosePredictor | None = None) -> GoToLog:
-    """Drive ``episodes`` OmniGoTo episodes (seeds ``seed + i``) with ``GoToController`` on the
-    pose ``driver`` predicts (default: the odometry prediction), its position and heading gains
-    drawn per episode from ``gain_range`` (a ``latency.PredictorGoToAgent``), and log what the
-    robot knew at every step."""
-    from mavsoccer.baselines.latency import PredictorGoToAgent
-    from mavsoccer.baselines.naive import GoToGains
-
-    u = env.unwrapped
-    driver = make_pose_predictor("odometry", u) if driver is None else driver
-    rng = np.random.default_rng(seed)
-    rows: dict[str, list] = {k: [] for k in ("poses", "fresh", "targets", "commands",
-                                             "encoders", "in_flight", "ages", "episode",
-                                             "truth")}
-    fresh_age = u.config.latency.vision_frames
-    for ep in range(episodes):
-        gain = float(rng.uniform(*gain_range))
-        agent = PredictorGoToAgent(u, driver, GoToGains(position_gain=gain, heading_gain=gain),
-                                   n_commands=n_commands)
-        observation, info = env.reset(seed=seed + ep)
-        agent.reset(seed + ep)
-        while True:
-            rows["poses"].append(np.array(info["vision"]["pose"], dtype=float))
-            rows["fresh"].append(info["vision"]["age_frames"] <= fresh_age)
-            rows["ages"].append(info["vision"]["age_frames"])
-            rows["targets"].append(np.array(info["target"]["pose"], dtype=float))
-            rows["commands"].append(agent.history.recent_commands.reshape(-1))  # sent before
-            rows["encoders"].append(np.array(info["encoders"]["wheel_speeds"], dtype=float))
-            rows["in_flight"].append(info["commands_in_flight"])
-            rows["episode"].append(ep)
-            rows["truth"].append(np.array(info["truth"]["pose"], dtype=float))  # analysis only
-            action = agent.act(observation, info)  # reads no truth
-            observation, _, terminated, truncated, info = env.step(action)
-            if terminated or truncated:
-                break
-    return GoToLog(
-        poses=np.array(rows["poses"]), fresh=np.array(rows["fresh"], dtype=bool),
-        targets=np.array(rows["targets"]), commands=np.array(rows["commands"]),
-        encoders=np.array(rows["encoders"]), in_flight=rows["in_flight"],
-        ages=np.array(rows["ages"]), episode=np.array(rows["episode"]),
-        truth=np.array(rows["truth"]))
-
-
-def split_patterns(x: np.ndarray, y: np.ndarray, rng: np.random.Generator,
-                   n_train: int = 800, n_test: int = 400) -> tuple[np.ndarray, ...]:
-    """A random split into the chapter's 800 training and 400 test patterns (fewer if the data
-    are short: two thirds / one third)."""
-    order = rng.permutation(x.shape[0])
-    if x.shape[0] < n_train + n_test:
-        n_train = (2 * x.shape[0]) // 3
-        n_test = x.shape[0] - n_train
-    train, test = order[:n_train], order[n_train:n_train + n_test]
-    return x[train], y[train], x[test], y[test]
-
-
-def train_mlp_predictor(env: Any, with_commands: bool = False, n_hidden: int = 3,
-                        horizon: int | None = None, episodes: int = 20, seed: int = 0,
-                        max_iterations: int = 10_000, log: GoToLog | None = None
-                        ) -> MLPPredictor:
-    """Collect patterns on a copy of ``env`` (or use ``log``) and train the network."""
-    u = env.unwrapped
-    horizon = default_horizon(u) if horizon is None else int(horizon)
-    if log is None:
-        copy = make_goto_copy(env)
-        try:
-            log = collect_goto_log(copy, episodes, seed=DATA_SEED_BASE + 1000 * int(seed))
-        finally:
-            copy.close()
-    x, y, _ = log.patterns(horizon, with_commands)
-    rng = np.random.default_rng(seed)
-    x_train, y_train, x_test, y_test = split_patterns(x, y, rng)
-    model = MLPPredictor(n_inputs=x.shape[1], n_hidden=n_hidden, max_iterations=max_iterations)
-    return model.fit(x_train, y_train, rng, x_test, y_test)
-
-
 # --------------------------------------------------------------------------------- factory
 def default_horizon(env_or_config: Any) -> int:
     """The env's mean transport delay in frames, rounded (7 on the "paper" profile)."""
@@ -486,14 +324,13 @@ def command_horizon(env: Any) -> float:
 
 def make_pose_predictor(kind: str, env: Any, horizon: float | None = None,
                         model: MLPPredictor | str | Path | None = None,
-                        step_rule: str = "arc", **train_kwargs: Any) -> PosePredictor:
+                        step_rule: str = "arc") -> PosePredictor:
     """A predictor of ``kind`` (``PREDICTOR_KINDS``) for robots of ``env`` (a single-robot or
     5v5 env, wrapped or not: its ``config`` gives the kinematics, the frame time and the vision
     delay). ``horizon`` defaults to ``default_horizon`` (the integrating kinds take a fraction,
     e.g. ``command_horizon``); ``step_rule`` (``STEP_RULES``) is how they integrate a frame.
     The ``mlp`` kinds take a trained ``model`` (an ``MLPPredictor`` or a ``.npz`` path from
-    ``mlp_predictor.save_mlp``); without one they train on OmniGoTo patterns
-    (``train_mlp_predictor``, with ``train_kwargs``; ``env`` must then be an OmniGoTo env)."""
+    ``mlp_predictor.save_mlp``); ``mlp_training.train_mlp_predictor`` trains one."""
     if kind not in PREDICTOR_KINDS:
         raise ValueError(f"unknown predictor kind {kind!r}; known: {', '.join(PREDICTOR_KINDS)}")
     u = getattr(env, "unwrapped", env)
@@ -509,8 +346,8 @@ def make_pose_predictor(kind: str, env: Any, horizon: float | None = None,
     with_commands = kind == "mlp_commands"
     n_commands = config.history_frames if with_commands else 0
     if model is None:
-        model = train_mlp_predictor(env, with_commands=with_commands, horizon=horizon,
-                                    **train_kwargs)
-    elif not isinstance(model, MLPPredictor):
+        raise ValueError(f"the {kind!r} predictor needs a trained model (an MLPPredictor or a .npz"
+                         " path); mlp_training.train_mlp_predictor trains one")
+    if not isinstance(model, MLPPredictor):
         model = load_mlp(model)
     return MLPPosePredictor(*args, model=model, n_commands=n_commands)

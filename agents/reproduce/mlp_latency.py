@@ -7,7 +7,7 @@ sharply beyond 11 steps (Fig. 16, 1..15 steps); with the 7-step prediction a rob
 target instead of oscillating around it (Fig. 13, the stopping problem).
 
 Here, in ``OmniGoTo-v0`` ("paper" latency, 7 frames): patterns from camera data only
-(``baselines.prediction.collect_goto_log``; the label is the camera pose ``h`` frames after the
+(``baselines.mlp_training.collect_goto_log``; the label is the camera pose ``h`` frames after the
 capture), 800 training patterns from one set of episodes and 400 test patterns from other
 episodes. Errors are mean position errors on the test patterns against the camera label (so
 they include the camera's 3 mm noise, about 0.4 cm). Beside the network: no compensation (the
@@ -53,19 +53,29 @@ def _subset(x, y, idx, n, seed):
 
 
 def _goto_episode(env: Any, agent: Any, seed: int) -> tuple[dict[str, float], np.ndarray]:
-    _, info = env.reset(seed=seed)
-    agent.reset(seed)
-    target = np.array(info["target"]["position"], dtype=float)
-    start = np.array(info["truth"]["pose"][:2], dtype=float)  # analysis only
-    line = (target - start) / max(float(np.hypot(*(target - start))), 1e-9)
-    along = []
-    observation = None
-    while True:
-        observation, _, terminated, truncated, info = env.step(agent.act(observation, info))
-        along.append(float((np.array(info["truth"]["pose"][:2]) - target) @ line))
-        if terminated or truncated:
-            break
-    return env.unwrapped.episode_metrics(), np.array(along)
+    """One GoTo episode (``baselines.rollout``): the metrics and the true distance along the
+    start-target line after every step (analysis only; the agent reads no truth)."""
+    from mavsoccer.baselines.rollout import play_episode
+
+    line: list[np.ndarray] = []  # target, unit vector from the start to it
+    along: list[float] = []
+
+    def record(info: dict[str, Any]) -> None:
+        target, unit = line
+        along.append(float((np.array(info["truth"]["pose"][:2]) - target) @ unit))
+
+    def on_step(t: int, observation: Any, info: dict[str, Any]) -> None:
+        if t == 0:
+            target = np.array(info["target"]["position"], dtype=float)
+            start = np.array(info["truth"]["pose"][:2], dtype=float)
+            line.extend([target, (target - start) / max(float(np.hypot(*(target - start))),
+                                                         1e-9)])
+        else:
+            record(info)
+
+    episode = play_episode(env, agent, seed, on_step=on_step)
+    record(episode.final_info)
+    return episode.metrics, np.array(along)
 
 
 def run(out_dir: Path, quick: bool = False) -> Reproduction:
@@ -78,13 +88,9 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     import mavsoccer.envs  # noqa: F401
     from mavsoccer.baselines.latency import PredictorGoToAgent
     from mavsoccer.baselines.mlp_predictor import decode_prediction
+    from mavsoccer.baselines.mlp_training import collect_goto_log, predict_on_log
     from mavsoccer.baselines.naive import GoToGains, NaiveGoToAgent
-    from mavsoccer.baselines.prediction import (
-        collect_goto_log,
-        default_horizon,
-        make_pose_predictor,
-        predict_on_log,
-    )
+    from mavsoccer.baselines.prediction import default_horizon, make_pose_predictor
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

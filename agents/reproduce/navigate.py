@@ -43,30 +43,43 @@ def _make_agent(name: str, env: Any) -> Any:
     return make_agent(name, env)
 
 
-def play_recorded(env: Any, agent: Any, seed: int, record: bool = False) -> dict[str, Any]:
-    """One episode; metrics, the agent's mean cost per frame (``act_ms``; the ``scripted-team``
-    reproduction times its matches with it too) and (``record``, OmniNavigate only) the true
-    trajectories of the robot and the obstacles (for the figure only; the agent sees none)."""
-    observation, info = env.reset(seed=seed)
-    agent.reset(seed=seed)
-    robot, others, spent, frames = [], [], 0.0, 0
-    while True:
-        if record:
-            robot.append(np.array(info["truth"]["pose"][0:2]))
-            others.append(np.array(info["truth"]["others"][:, 0:2]))
+class _Timed:
+    """An agent whose ``act`` calls are timed (the mean cost per frame)."""
+
+    def __init__(self, agent: Any) -> None:
+        self.agent, self.spent, self.frames = agent, 0.0, 0
+
+    def reset(self, seed: int | None = None) -> None:
+        self.agent.reset(seed=seed)
+
+    def act(self, observation: Any, info: dict[str, Any]) -> Any:
         t0 = time.perf_counter()
-        action = agent.act(observation, info)
-        spent += time.perf_counter() - t0
-        frames += 1
-        observation, _, terminated, truncated, info = env.step(action)
-        if terminated or truncated:
-            break
-    if record:
+        action = self.agent.act(observation, info)
+        self.spent += time.perf_counter() - t0
+        self.frames += 1
+        return action
+
+
+def play_recorded(env: Any, agent: Any, seed: int, record: bool = False) -> dict[str, Any]:
+    """One episode (``baselines.rollout``); metrics, the agent's mean cost per frame (``act_ms``;
+    the ``scripted-team`` reproduction times its matches with it too) and (``record``,
+    OmniNavigate only) the true trajectories of the robot and the obstacles (for the figure only;
+    the agent sees none)."""
+    from mavsoccer.baselines.rollout import play_episode
+
+    robot, others = [], []
+
+    def keep(info: dict[str, Any]) -> None:
         robot.append(np.array(info["truth"]["pose"][0:2]))
         others.append(np.array(info["truth"]["others"][:, 0:2]))
-    out = dict(env.unwrapped.episode_metrics())
-    out["act_ms"] = 1e3 * spent / frames
+
+    timed = _Timed(agent)
+    episode = play_episode(env, timed, seed,
+                           on_step=(lambda t, observation, info: keep(info)) if record else None)
+    out = dict(episode.metrics)
+    out["act_ms"] = 1e3 * timed.spent / timed.frames
     if record:
+        keep(episode.final_info)
         out["robot"], out["others"] = np.array(robot), np.array(others)
         out["goal"] = np.array(env.unwrapped.target["goal"])
     return out

@@ -1,25 +1,21 @@
-"""Top-down rendering of the soccer field in plain numpy, and a GIF of a match.
+"""Top-down rendering of the soccer field in plain numpy.
 
 ``FieldRenderer.draw`` paints one RGB frame (uint8, H x W x 3) from a cached field background:
 robots as filled discs in team colours with a heading line and their id, the ball, the score and
 the match clock, and optionally the camera's (delayed, noisy) reports as rings so that the
 latency is visible. No figure is created per frame; "human" mode shows the frames in one cached
-matplotlib window.
-
-``record_match_gif(path, seconds, seed, blue_policy, yellow_policy)`` plays the 5v5 parallel env
-and writes a GIF with Pillow (a matplotlib dependency).
+matplotlib window. (A GIF of a whole match is ``agents/demo.record_match_gif``: playing a match
+is an agent's business, and this module stays below the envs that draw with it.)
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["FieldRenderer", "HumanWindow", "record_match_gif"]
+__all__ = ["FieldRenderer", "HumanWindow"]
 
 GRASS = np.array([34, 120, 50], dtype=np.uint8)
 GRASS_OUT = np.array([26, 96, 40], dtype=np.uint8)
@@ -244,65 +240,3 @@ class HumanWindow:
 
             plt.close(self._fig)
             self._fig, self._image = None, None
-
-
-# A team's policy in the parallel game: (observations, infos) of all agents -> its actions.
-TeamPolicyFn = Callable[[dict[str, np.ndarray], dict[str, dict]], dict[str, np.ndarray]]
-
-
-def record_match_gif(
-    path: str | Path,
-    blue_policy: TeamPolicyFn,
-    yellow_policy: TeamPolicyFn,
-    seconds: float = 8.0,
-    seed: int = 0,
-    fps: int = 15,
-    pixels_per_m: float = 60.0,
-    **env_kwargs: Any,
-) -> Path:
-    """Play the 5v5 parallel env for ``seconds`` and write a GIF of it to ``path``.
-
-    Each policy receives the parallel env's observation and info dicts (all agents) and returns
-    the actions of its own team's agents (e.g. ``ScriptedTeamAgent.act_parallel``). Frames are
-    kept every ``30 / fps`` steps.
-    """
-    from PIL import Image
-
-    from mavsoccer.envs.soccer.parallel import SoccerParallelEnv
-
-    env = SoccerParallelEnv(render_mode="rgb_array", **env_kwargs)
-    env.renderer = FieldRenderer(
-        env.config.field, env.config.robot.radius, env.config.n_per_team, pixels_per_m
-    )
-    observations, infos = env.reset(seed=seed)
-    m = env.config.n_per_team
-    teams = ((env.possible_agents[:m], blue_policy), (env.possible_agents[m:], yellow_policy))
-    every = max(int(round(env.metadata["render_fps"] / fps)), 1)
-    frames = []
-    steps = int(round(seconds * env.metadata["render_fps"]))
-    for step in range(steps):
-        if step % every == 0:
-            frames.append(Image.fromarray(env.render()))
-        actions = {}
-        for agents, policy in teams:
-            team_actions = policy({a: observations[a] for a in agents},
-                                  {a: infos[a] for a in agents})
-            actions.update({a: team_actions[a] for a in agents})
-        observations, _, terminations, truncations, infos = env.step(actions)
-        if not env.agents:
-            break
-    env.close()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    # A shared palette keeps the file small; the field colours are few.
-    palette = frames[0].quantize(colors=32, method=Image.Quantize.MEDIANCUT)
-    quantised = [f.quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
-    quantised[0].save(
-        path,
-        save_all=True,
-        append_images=quantised[1:],
-        duration=int(1000 / fps),
-        loop=0,
-        optimize=True,
-    )
-    return path

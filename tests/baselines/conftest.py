@@ -6,6 +6,7 @@ import gymnasium as gym
 import pytest
 
 import mavsoccer.envs  # noqa: F401  (registers the ids)
+from mavsoccer.baselines.rollout import play_episode
 
 
 @pytest.fixture(scope="module")
@@ -15,15 +16,23 @@ def goto_env():
     env.close()
 
 
+class _WithoutTruth:
+    """The agent, shown every info without its ``truth`` fields (which no agent may read)."""
+
+    def __init__(self, agent) -> None:
+        self.agent = agent
+
+    def reset(self, seed=None) -> None:
+        self.agent.reset(seed=seed)
+
+    def act(self, observation, info):
+        return self.agent.act(observation, {k: v for k, v in info.items() if k != "truth"})
+
+
 def _play(env, agent, seed, options=None):
-    """One episode; the agent never sees ``info["truth"]`` (removed before it acts)."""
-    obs, info = env.reset(seed=seed, options=options)
-    agent.reset(seed)
-    while True:
-        info = {k: v for k, v in info.items() if k != "truth"}
-        obs, _, terminated, truncated, info = env.step(agent.act(obs, info))
-        if terminated or truncated:
-            return env.unwrapped.episode_metrics()
+    """One episode (the one loop, ``baselines.rollout``); the agent never sees
+    ``info["truth"]``."""
+    return play_episode(env, _WithoutTruth(agent), seed, options=options).metrics
 
 
 @pytest.fixture

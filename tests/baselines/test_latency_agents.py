@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from mavsoccer.baselines import make_agent
-from mavsoccer.baselines.latency import MLPGoToAgent, OdometryGoToAgent
+from mavsoccer.baselines.latency import OdometryGoToAgent
+from mavsoccer.baselines.mlp_training import MLPGoToAgent
 from mavsoccer.baselines.naive import NaiveGoToAgent
 
 

@@ -18,16 +18,14 @@ from mavsoccer.baselines.kinematics import (
     wheel_to_body_matrix,
 )
 from mavsoccer.baselines.mlp_predictor import decode_prediction, load_mlp, save_mlp
+from mavsoccer.baselines.mlp_training import collect_goto_log, predict_on_log, train_mlp_predictor
 from mavsoccer.baselines.prediction import (
     PREDICTOR_KINDS,
     NoPrediction,
     OdometryPredictor,
     PoseHistory,
-    collect_goto_log,
     command_horizon,
     make_pose_predictor,
-    predict_on_log,
-    train_mlp_predictor,
 )
 from mavsoccer.envs.soccer.drive import (
     RobotConfig,

@@ -8,7 +8,7 @@ import numpy as np
 import mavsoccer.envs  # noqa: F401
 from mavsoccer.envs.soccer import parallel_env
 from mavsoccer.envs.soccer.field import field_preset
-from mavsoccer.envs.soccer.render import BALL, BLUE, YELLOW, FieldRenderer, record_match_gif
+from mavsoccer.envs.soccer.render import BALL, BLUE, YELLOW, FieldRenderer
 
 
 def test_frame_puts_robots_and_ball_where_they_are() -> None:
@@ -56,18 +56,3 @@ def test_env_render_modes() -> None:
     human.step(human.action_space.sample())
     assert human.render() is None
     human.close()
-
-
-def _still(observations: dict, infos: dict) -> dict:
-    return {agent: np.zeros(5, dtype=np.float32) for agent in observations}
-
-
-def test_match_gif_is_small(tmp_path) -> None:
-    path = record_match_gif(tmp_path / "match.gif", _still, _still, seconds=1.0, seed=0)
-    data = path.read_bytes()
-    assert data[:6] in (b"GIF87a", b"GIF89a")
-    assert len(data) < 2_000_000
-    from PIL import Image
-
-    with Image.open(path) as im:
-        assert im.n_frames >= 10
