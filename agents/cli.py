@@ -95,7 +95,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
     from mavsoccer.agents.train import train
 
     result = train(args.env_id, args.algo, config_path=args.config, timesteps=args.timesteps,
-                   seed=args.seed, runs_dir=args.runs_dir, progress=not args.no_progress)
+                   seed=args.seed, runs_dir=args.runs_dir, progress=not args.no_progress,
+                   protocol_path=args.protocol)
     print(f"trained {result.timesteps} steps in {result.wall_time_s:.0f} s -> {result.checkpoint}")
     return 0
 
@@ -195,10 +196,14 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--no-progress", action="store_true", help="no progress bar")
     ev.set_defaults(func=_cmd_evaluate)
 
-    tr = sub.add_parser("train", help="train an SB3 agent from agents/configs/<env>.yaml")
+    tr = sub.add_parser("train", help="train an SB3 agent from agents/configs/<algo>.yml "
+                        "(RL Zoo3 format) through RL Zoo3")
     tr.add_argument("env_id")
     tr.add_argument("--algo", required=True, choices=["ppo", "sac", "td3", "recurrent_ppo"])
-    tr.add_argument("--config", help="a YAML file to use instead of the shipped one")
+    tr.add_argument("--config", help="an RL Zoo3 hyper-parameter file (env id -> entry) to use "
+                    "instead of the shipped agents/configs/<algo>.yml")
+    tr.add_argument("--protocol", help="our keys (eval_freq, eval_episodes, selfplay) instead of "
+                    "agents/configs/protocol.yml")
     tr.add_argument("--timesteps", type=int, help="override the config's n_timesteps")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--runs-dir", default="runs", help="runs/<env>/<algo>/<seed>/ under here")

@@ -16,7 +16,8 @@ The recipe, top to bottom:
    the learning curve;
 5. the checkpoint (per-robot policy, ``kind: team``), its metadata and the curve, as for every run.
 
-The YAML's ``selfplay`` section holds the knobs of steps 2 and 4 (see ``SelfPlayConfig``).
+The ``selfplay`` section of ``agents/configs/protocol.yml`` holds the knobs of steps 2 and 4 (see
+``SelfPlayConfig``); the PPO hyper-parameters are the env's entry in ``ppo.yml`` (RL Zoo3 format).
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ import numpy as np
 
 from mavsoccer.agents.checkpoints import ObservationNormalizer
 from mavsoccer.agents.evaluate import VALIDATION_SEED_BASE, make_env
-from mavsoccer.agents.train import (
+from mavsoccer.agents.recipe import (
     TrainConfig,
     TrainResult,
     learn_and_save,
@@ -113,13 +114,12 @@ class OpponentPool:
         return choice
 
 
-def _team_opponent(name: str) -> Any:
+def team_opponent(name: str, env: Any) -> Any:
+    """The registered team agent ``name``, built on ``env`` (an ``OmniSoccer5v5-v0`` env: the
+    opponent sees the same layout and spaces, mirrored), as a 5v5 env's opponent."""
     from mavsoccer.baselines import AsOpponent, make_agent
 
-    probe = make_env("mavsoccer/OmniSoccer5v5-v0")
-    agent = make_agent(name, probe)
-    probe.close()
-    return AsOpponent(agent)
+    return AsOpponent(make_agent(name, env))
 
 
 def _evaluate_against(model: Any, normalizer: ObservationNormalizer | None, opponent_name: str,
@@ -127,6 +127,9 @@ def _evaluate_against(model: Any, normalizer: ObservationNormalizer | None, oppo
     """Mean goal difference of the current policy (deterministic) against a team, both sides."""
     from mavsoccer.agents.checkpoints import Checkpoint, space_to_json
     from mavsoccer.agents.policy_agent import PolicyAgent
+    from mavsoccer.agents.round_robin import match_env
+    from mavsoccer.baselines import make_agent
+    from mavsoccer.baselines.rollout import play_episode
 
     spaces_meta = {"algo": "ppo", "observation_space": space_to_json(model.observation_space),
                    "action_space": space_to_json(model.action_space)}
@@ -134,18 +137,12 @@ def _evaluate_against(model: Any, normalizer: ObservationNormalizer | None, oppo
     diffs = []
     for k in range(matches):
         for side in ("blue", "yellow"):
-            env = make_env("mavsoccer/OmniSoccer5v5-v0", opponent=_team_opponent(opponent_name),
-                           team=side, **env_kwargs)
-            agent = PolicyAgent(env, checkpoint)
-            agent.reset()
-            observation, info = env.reset(seed=seed + k)
-            while True:
-                observation, _, terminated, truncated, info = env.step(
-                    agent.act(observation, info))
-                if terminated or truncated:
-                    break
-            diffs.append(env.unwrapped.episode_metrics()["goal_diff"])
-            env.close()
+            env = match_env(lambda e: make_agent(opponent_name, e), side, **env_kwargs)
+            try:
+                episode = play_episode(env, PolicyAgent(env, checkpoint), seed + k)
+            finally:
+                env.close()
+            diffs.append(episode.metrics["goal_diff"])
     return float(np.mean(diffs))
 
 
@@ -165,17 +162,20 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
     run_dir = Path(runs_dir) / config.env_id.split("/")[-1] / config.algo / str(seed)
     run_dir.mkdir(parents=True, exist_ok=True)
 
-    warmup = _team_opponent(sp.warmup_opponent)
-    anchor = None
-    if sp.anchor_opponent not in (None, sp.warmup_opponent):
-        anchor = _team_opponent(sp.anchor_opponent)
-    pool = OpponentPool(sp, warmup, anchor)
     env_kwargs = dict(config.env_kwargs)
 
     def make_team_env(side: str):
         return make_env(config.env_id, opponent="idle", team=side, **env_kwargs)
 
-    venv = TeamVecEnv(make_team_env, sp.n_games, pool.sample, seed=seed)
+    pools: list[OpponentPool] = []  # filled below: the opponents are built on the first game
+    venv = TeamVecEnv(make_team_env, sp.n_games, lambda rng: pools[0].sample(rng), seed=seed)
+    first_game = venv.games[0]["blue"]
+    warmup = team_opponent(sp.warmup_opponent, first_game)
+    anchor = None
+    if sp.anchor_opponent not in (None, sp.warmup_opponent):
+        anchor = team_opponent(sp.anchor_opponent, first_game)
+    pool = OpponentPool(sp, warmup, anchor)
+    pools.append(pool)
     train_env = VecNormalize(venv, **config.normalize) if config.normalize else venv
     model = make_model(config, train_env, seed, tensorboard_log=str(run_dir / "tensorboard"))
 

@@ -12,7 +12,7 @@ from mavsoccer.agents.leaderboard import TASKS
 from mavsoccer.agents.policy_agent import PolicyAgent
 from mavsoccer.agents.zoo import install_run, zoo_entries
 
-# What the SB3 issue asks the zoo to hold (agents/configs/*.yaml has their budgets).
+# What the SB3 issue asks the zoo to hold (agents/configs/<algo>.yml has their budgets).
 REQUIRED = {
     "ppo-MAVWaypoint": "mavsoccer/MAVWaypoint-v0",
     "sac-MAVWaypoint": "mavsoccer/MAVWaypoint-v0",
@@ -41,6 +41,19 @@ def test_an_entry_records_how_it_was_made(name):
     assert (entry.folder / "learning_curve.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # The model is one of ours: its description is plain data inside the zip.
     assert read_checkpoint_meta(entry.checkpoint)["algo"] == entry.meta["config"]["algo"]
+
+
+@pytest.mark.parametrize("name", sorted(ENTRIES))
+def test_an_entry_names_its_config_and_its_record_loads_as_an_rl_zoo3_file(name):
+    from mavsoccer.agents.recipe import CONFIG_DIR, load_train_config
+
+    entry = ENTRIES[name]
+    recorded = entry.meta["config"]
+    assert (CONFIG_DIR.parent.parent / recorded["config_file"]).is_file()
+    config = load_train_config(entry.env_id, recorded["algo"], entry.folder / "config.yaml")
+    for key in ("n_timesteps", "policy", "n_envs", "normalize", "env_kwargs", "hyperparams",
+                "policy_kwargs"):
+        assert getattr(config, key) == recorded[key], (name, key)
 
 
 @pytest.mark.parametrize("name", sorted(ENTRIES))

@@ -1,28 +1,18 @@
-ppo:
-  env_kwargs: {}
-  eval_episodes: 4
-  eval_freq: 25000
-  hyperparams:
-    batch_size: 256
-    clip_range: 0.2
-    ent_coef: 0.0
-    gae_lambda: 0.95
-    gamma: 0.99
-    learning_rate: 0.0003
-    n_epochs: 10
-    n_steps: 1024
-  n_envs: 4
+# RL Zoo3 ppo.yml entry of this run (from agents/configs/ppo.yml); protocol.yml keys: {"eval_freq": 25000, "eval_episodes": 4}
+mavsoccer/MAVWaypoint-v0:
   n_timesteps: 1200000
+  policy: MlpPolicy
+  n_envs: 4
   normalize:
-    gamma: 0.99
     norm_obs: true
     norm_reward: true
-  policy: MlpPolicy
-  policy_kwargs:
-    activation_fn: tanh
-    log_std_init: -0.5
-    net_arch:
-    - 64
-    - 64
-  selfplay: {}
-  vec_env: dummy
+    gamma: 0.99
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  ent_coef: 0.0
+  clip_range: 0.2
+  policy_kwargs: dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-0.5)

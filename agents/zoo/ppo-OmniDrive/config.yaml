@@ -1,27 +1,17 @@
-ppo:
-  env_kwargs: {}
-  eval_episodes: 10
-  eval_freq: 30000
-  hyperparams:
-    batch_size: 256
-    ent_coef: 0.0
-    gae_lambda: 0.9
-    gamma: 0.95
-    learning_rate: 0.0003
-    n_epochs: 10
-    n_steps: 256
-  n_envs: 8
+# RL Zoo3 ppo.yml entry of this run (from agents/configs/ppo.yml); protocol.yml keys: {"eval_freq": 30000, "eval_episodes": 10}
+mavsoccer/OmniDrive-v0:
   n_timesteps: 600000
+  policy: MlpPolicy
+  n_envs: 8
   normalize:
-    gamma: 0.95
     norm_obs: true
     norm_reward: true
-  policy: MlpPolicy
-  policy_kwargs:
-    activation_fn: tanh
-    log_std_init: -2.0
-    net_arch:
-    - 64
-    - 64
-  selfplay: {}
-  vec_env: dummy
+    gamma: 0.95
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.9
+  learning_rate: 0.0003
+  ent_coef: 0.0
+  policy_kwargs: dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-2.0)

@@ -1,27 +1,17 @@
-ppo:
-  env_kwargs: {}
-  eval_episodes: 10
-  eval_freq: 50000
-  hyperparams:
-    batch_size: 512
-    ent_coef: 0.0
-    gae_lambda: 0.95
-    gamma: 0.99
-    learning_rate: 0.0003
-    n_epochs: 10
-    n_steps: 512
-  n_envs: 8
+# RL Zoo3 ppo.yml entry of this run (from agents/configs/ppo.yml); protocol.yml keys: {"eval_freq": 50000, "eval_episodes": 10}
+mavsoccer/OmniNavigate-v0:
   n_timesteps: 800000
+  policy: MlpPolicy
+  n_envs: 8
   normalize:
-    gamma: 0.99
     norm_obs: true
     norm_reward: true
-  policy: MlpPolicy
-  policy_kwargs:
-    activation_fn: tanh
-    log_std_init: -1.0
-    net_arch:
-    - 128
-    - 128
-  selfplay: {}
-  vec_env: dummy
+    gamma: 0.99
+  n_steps: 512
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  ent_coef: 0.0
+  policy_kwargs: dict(net_arch=[128, 128], activation_fn=nn.Tanh, log_std_init=-1.0)

@@ -1,26 +1,17 @@
-sac:
-  env_kwargs: {}
-  eval_episodes: 4
-  eval_freq: 20000
-  hyperparams:
-    batch_size: 256
-    buffer_size: 200000
-    gamma: 0.99
-    gradient_steps: 1
-    learning_rate: 0.0003
-    learning_starts: 5000
-    tau: 0.005
-    train_freq: 1
-  n_envs: 1
+# RL Zoo3 sac.yml entry of this run (from agents/configs/sac.yml); protocol.yml keys: {"eval_freq": 20000, "eval_episodes": 4}
+mavsoccer/MAVWaypoint-v0:
   n_timesteps: 200000
+  policy: MlpPolicy
   normalize:
-    gamma: 0.99
     norm_obs: true
     norm_reward: true
-  policy: MlpPolicy
-  policy_kwargs:
-    net_arch:
-    - 128
-    - 128
-  selfplay: {}
-  vec_env: dummy
+    gamma: 0.99
+  learning_rate: 0.0003
+  buffer_size: 200000
+  learning_starts: 5000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 1
+  policy_kwargs: dict(net_arch=[128, 128])
