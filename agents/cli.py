@@ -17,11 +17,16 @@ from typing import Any
 __all__ = ["main", "resolve_agent"]
 
 
-def resolve_agent(name: str) -> Callable[[Any], Any]:
-    """A factory ``env -> agent``: a registered agent, a zoo entry, or a checkpoint path."""
-    from mavsoccer.baselines import AGENTS, make_agent
+def resolve_agent(name: str, env_id: str | None = None) -> Callable[[Any], Any]:
+    """A factory ``env -> agent``: a registered agent, a zoo entry, or a checkpoint path. With
+    ``env_id``, a registered agent that does not play that env is refused at once."""
+    from mavsoccer.baselines import AGENTS, agents_for_env, make_agent
 
     if name in AGENTS:
+        if env_id is not None and env_id not in AGENTS[name].env_ids:
+            raise ValueError(f"agent {name!r} plays {', '.join(AGENTS[name].env_ids)}, not "
+                             f"{env_id}; registered agents for it: "
+                             f"{', '.join(agents_for_env(env_id))}")
         return lambda env: make_agent(name, env)
     from mavsoccer.agents.zoo import zoo_entries
 
@@ -74,12 +79,20 @@ def format_summary_table(result: dict[str, Any]) -> str:
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    from mavsoccer.agents.evaluate import evaluate_agent
+    from mavsoccer.agents import inputs
+    from mavsoccer.agents.evaluate import evaluate_agent, resolve_env_id
 
+    # Every input is checked before the first episode: a typo costs nothing.
+    env_id = resolve_env_id(args.env_id)
+    inputs.check_count(args.episodes, "--episodes")
+    inputs.check_seed(args.seed, "--seed", span=args.episodes)
+    if args.json:
+        inputs.check_output_file(args.json, "--json")
     env_kwargs = _parse_env_kwargs(args.env_kwargs)
-    factory = resolve_agent(args.agent)
+    factory = resolve_agent(args.agent, env_id)
+    inputs.check_env_kwargs(env_id, env_kwargs)
     result = evaluate_agent(
-        args.env_id, factory, args.agent, args.episodes, args.seed, env_kwargs,
+        env_id, factory, args.agent, args.episodes, args.seed, env_kwargs,
         progress=not args.no_progress,
     )
     print(format_summary_table(result))
@@ -92,8 +105,14 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
+    from mavsoccer.agents import inputs
+    from mavsoccer.agents.recipe import load_train_config
     from mavsoccer.agents.train import train
 
+    inputs.check_seed(args.seed, "--seed")
+    inputs.check_count(args.timesteps, "--timesteps")
+    load_train_config(args.env_id, args.algo, args.config, args.protocol)  # refuses a bad config
+    inputs.check_output_dir(args.runs_dir, "--runs-dir")
     result = train(args.env_id, args.algo, config_path=args.config, timesteps=args.timesteps,
                    seed=args.seed, runs_dir=args.runs_dir, progress=not args.no_progress,
                    protocol_path=args.protocol)
@@ -118,13 +137,15 @@ def _checkpoint_entries(paths: Sequence[str]) -> list[Any]:
 
 
 def _cmd_leaderboard(args: argparse.Namespace) -> int:
+    from mavsoccer.agents import inputs
     from mavsoccer.agents.evaluate import resolve_env_id
     from mavsoccer.agents.leaderboard import run_leaderboard
 
-    if args.episodes is not None and args.episodes < 1:
-        raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+    inputs.check_count(args.episodes, "--episodes")
+    inputs.check_count(args.workers, "--workers")
     tasks = [resolve_env_id(t) for t in args.tasks] if args.tasks else None
     entries = _checkpoint_entries(args.agent or [])
+    inputs.check_output_dir(args.out, "--out")
     report = run_leaderboard(Path(args.out), entries, tasks=tasks, episodes=args.episodes,
                              full=args.full, workers=args.workers, soccer=not args.no_soccer,
                              progress=not args.no_progress)
@@ -140,6 +161,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if args.name != "all" and args.name not in REPRODUCTIONS:
         known = ", ".join(["all", *REPRODUCTIONS])
         raise ValueError(f"unknown reproduction {args.name!r}; known: {known}")
+    from mavsoccer.agents import inputs
+
+    inputs.check_output_dir(args.out, "--out")
     names = list(REPRODUCTIONS) if args.name == "all" else [args.name]
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -157,8 +181,11 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
+    from mavsoccer.agents import inputs
     from mavsoccer.agents.demo import fly_demo
 
+    inputs.check_seed(args.seed, "--seed")
+    inputs.check_output_file(args.out, "--out")
     path = fly_demo(Path(args.out), seed=args.seed)
     print(f"wrote {path}")
     return 0
@@ -244,7 +271,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except ValueError as err:
-        print(f"mavsoccer {args.command}: error: {err}", file=sys.stderr)
+        # One line: a multi-line message is joined, so that scripts can grep the error.
+        text = "; ".join(line.strip() for line in str(err).splitlines() if line.strip())
+        print(f"mavsoccer {args.command}: error: {text}", file=sys.stderr)
         return 2
 
 
