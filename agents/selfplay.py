@@ -102,16 +102,22 @@ class OpponentPool:
         self.snapshots.append(snapshot)
         del self.snapshots[: -self.config.pool_size]
 
-    def sample(self, rng: np.random.Generator) -> Any:
+    def sample(self, rng: np.random.Generator, game: int = 0) -> Any:
+        """The opponent of the next match of ``game``. The warm-up and anchor teams may be given
+        as one instance per game (a team agent with a memory serves one game at a time)."""
         if self.timesteps < self.config.warmup_timesteps:
-            choice, label = self.warmup, self.config.warmup_opponent
+            choice, label = _for_game(self.warmup, game), self.config.warmup_opponent
         elif not self.snapshots or rng.random() < self.config.anchor_prob:
-            choice, label = self.anchor, self.anchor_label
+            choice, label = _for_game(self.anchor, game), self.anchor_label
         else:
             choice = self.snapshots[int(rng.integers(len(self.snapshots)))]
             label = choice.label
         self.served[label] = self.served.get(label, 0) + 1
         return choice
+
+
+def _for_game(team: Any, game: int) -> Any:
+    return team[game] if isinstance(team, (list, tuple)) else team
 
 
 def team_opponent(name: str, env: Any) -> Any:
@@ -167,13 +173,16 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
     def make_team_env(side: str):
         return make_env(config.env_id, opponent="idle", team=side, **env_kwargs)
 
-    pools: list[OpponentPool] = []  # filled below: the opponents are built on the first game
-    venv = TeamVecEnv(make_team_env, sp.n_games, lambda rng: pools[0].sample(rng), seed=seed)
-    first_game = venv.games[0]["blue"]
-    warmup = team_opponent(sp.warmup_opponent, first_game)
+    pools: list[OpponentPool] = []  # filled below: the opponents are built on the games' envs
+    venv = TeamVecEnv(make_team_env, sp.n_games, lambda rng, game: pools[0].sample(rng, game),
+                      seed=seed)
+    # One warm-up and one anchor team per game, built on that game's env: the scripted team
+    # keeps per-match state (camera tracks, pose histories, plans) that two games must not share.
+    games = [venv.games[g]["blue"] for g in range(sp.n_games)]
+    warmup = [team_opponent(sp.warmup_opponent, env) for env in games]
     anchor = None
     if sp.anchor_opponent not in (None, sp.warmup_opponent):
-        anchor = team_opponent(sp.anchor_opponent, first_game)
+        anchor = [team_opponent(sp.anchor_opponent, env) for env in games]
     pool = OpponentPool(sp, warmup, anchor)
     pools.append(pool)
     train_env = VecNormalize(venv, **config.normalize) if config.normalize else venv

@@ -3,8 +3,10 @@
 Each robot of the learning team in each game is one row of the VecEnv: with ``n_games`` games of
 five a side, ``num_envs = 5 * n_games`` and one policy acts for every row (parameter sharing,
 the PettingZoo/SB3 recipe of reference/tooling.md §3). Underneath, each game is an
-``OmniSoccer5v5-v0`` env, whose ``opponent`` plays the other team; ``opponent_sampler`` picks a
-new opponent for every match, which is how self-play plugs in. The learning team changes side
+``OmniSoccer5v5-v0`` env, whose ``opponent`` plays the other team; ``opponent_sampler(rng, game)``
+picks a new opponent for every match of game ``game``, which is how self-play plugs in (a team
+agent with a memory, like the scripted team, must not be shared by two games at once: the
+sampler knows which game it serves). The learning team changes side
 every match (one env per side and game): observations are mirrored, so one policy plays blue and
 yellow alike.
 
@@ -35,7 +37,7 @@ class TeamVecEnv(VecEnv):
     """``n_games`` games; the rows are the learning team's robots."""
 
     def __init__(self, make_team_env: Callable[[str], gym.Env], n_games: int,
-                 opponent_sampler: Callable[[np.random.Generator], TeamPolicy],
+                 opponent_sampler: Callable[[np.random.Generator, int], TeamPolicy],
                  seed: int = 0, swap_sides: bool = True) -> None:
         if n_games < 1:
             raise ValueError(f"n_games must be >= 1, got {n_games}")
@@ -71,7 +73,7 @@ class TeamVecEnv(VecEnv):
             self.side_index[game] = (self.side_index[game] + 1) % len(self.sides)
         self.matches_played[game] += 1
         env = self._env(game)
-        env.unwrapped.opponent = self.opponent_sampler(self.rng)
+        env.unwrapped.opponent = self.opponent_sampler(self.rng, game)
         seed = int(self.seed_sequence.spawn(1)[0].generate_state(1)[0])
         observation, _ = env.reset(seed=seed)
         return observation.reshape(self.robots, self.obs_dim)

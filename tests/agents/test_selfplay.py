@@ -52,3 +52,15 @@ def test_unknown_or_out_of_range_settings_are_refused():
         SelfPlayConfig.from_dict({"warmup_oponent": "idle"})
     with pytest.raises(ValueError, match="anchor_prob"):
         SelfPlayConfig.from_dict({"anchor_prob": 1.5})
+
+
+def test_a_team_given_per_game_serves_each_game_its_own_instance():
+    config = SelfPlayConfig(warmup_opponent="scripted_team", warmup_timesteps=10,
+                            anchor_prob=1.0)
+    pool = OpponentPool(config, warmup=["TEAM-0", "TEAM-1"])
+    rng = np.random.default_rng(0)
+    assert [pool.sample(rng, game) for game in (0, 1, 1, 0)] == ["TEAM-0", "TEAM-1", "TEAM-1",
+                                                                   "TEAM-0"]
+    pool.timesteps = 10
+    pool.add(_snapshot("self@10"))
+    assert pool.sample(rng, 1) == "TEAM-1"  # after the warm-up: the anchor, per game too

@@ -44,8 +44,9 @@ class _FakeTeamEnv(gym.Env):
 
 def test_rows_sides_and_the_truncation_flag():
     sampled = []
-    venv = TeamVecEnv(_FakeTeamEnv, n_games=2, opponent_sampler=lambda rng: sampled.append(1) or
-                      "opponent", seed=0)
+    venv = TeamVecEnv(_FakeTeamEnv, n_games=2,
+                      opponent_sampler=lambda rng, game: sampled.append(game) or "opponent",
+                      seed=0)
     assert venv.num_envs == 4 and venv.observation_space.shape == (3,)
     obs = venv.reset()
     assert obs.shape == (4, 3)
@@ -68,10 +69,11 @@ def test_rows_sides_and_the_truncation_flag():
     assert sides == ["blue", "yellow", "blue"]
     assert all(info["TimeLimit.truncated"] is True for info in infos)
     assert len(sampled) == 2 * 4  # a fresh opponent for every match of every game
+    assert sorted(set(sampled)) == [0, 1] and sampled.count(0) == sampled.count(1) == 4
 
 
 def test_actions_of_the_rows_reach_the_right_robots():
-    venv = TeamVecEnv(_FakeTeamEnv, n_games=1, opponent_sampler=lambda rng: None, seed=0,
+    venv = TeamVecEnv(_FakeTeamEnv, n_games=1, opponent_sampler=lambda rng, game: None, seed=0,
                       swap_sides=False)
     venv.reset()
     actions = np.arange(10, dtype=np.float32).reshape(2, 5) / 10
@@ -83,7 +85,8 @@ def test_on_the_real_game_a_match_ends_on_the_clock_as_a_truncation():
     def make_team_env(side):
         return make_env("mavsoccer/OmniSoccer5v5-v0", team=side, match_seconds=0.5)
 
-    venv = TeamVecEnv(make_team_env, n_games=1, opponent_sampler=lambda rng: "idle", seed=3)
+    venv = TeamVecEnv(make_team_env, n_games=1, opponent_sampler=lambda rng, game: "idle",
+                      seed=3)
     obs = venv.reset()
     assert obs.shape == (5, venv.obs_dim)
     for _ in range(15):
