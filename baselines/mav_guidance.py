@@ -210,8 +210,10 @@ class GuidanceAgent:
     def act(self, observation: Any, info: dict[str, Any]) -> np.ndarray:
         est = Estimate(**info["estimate"])
         mission = info["mission"]
-        path = np.vstack([np.asarray(mission["start"], dtype=float)[None, :],
-                          np.asarray(mission["waypoints"], dtype=float)])
+        # The info's waypoint array has a fixed shape; its first n_waypoints rows are the mission.
+        waypoints = np.asarray(mission["waypoints"], dtype=float)
+        waypoints = waypoints[:int(mission.get("n_waypoints", len(waypoints)))]
+        path = np.vstack([np.asarray(mission["start"], dtype=float)[None, :], waypoints])
         cmd = self.manager.update(path, int(mission["active_index"]) + 1, est)
         self.last_command = cmd
         cfg, ecfg = self.cfg, self.env_cfg

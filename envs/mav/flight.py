@@ -39,7 +39,7 @@ from mavsoccer.estimators.observer import OBSERVER_KINDS, Observer, ObserverConf
 
 __all__ = ["FlightConfig", "FlightSim", "nominal_trim", "true_estimate"]
 
-_NOISE_BLOCK = 100  # physics steps of white noise drawn at once
+N_NOISE_ROW = 5 + N_NOISE_PER_STEP  # normals a physics step takes: gusts 5, then the sensors
 
 
 @functools.lru_cache(maxsize=4)
@@ -64,6 +64,10 @@ class FlightConfig:
     observer: ObserverConfig = field(default_factory=ObserverConfig)
     autopilot: AutopilotDesign = field(default_factory=AutopilotDesign)
     control_on: str = "estimate"
+    # Physics steps of noise drawn from the generator at once. The env sets its agent step's
+    # physics steps, so that a batch of aircraft (envs/mav/batch.py) drawing one agent step's
+    # noise at a time consumes each generator exactly as this reference does.
+    noise_block: int = 10
 
     def __post_init__(self) -> None:
         if self.wind not in WIND_LEVELS:
@@ -74,6 +78,8 @@ class FlightConfig:
             raise ValueError(f"control_on must be 'estimate' or 'truth', got {self.control_on!r}")
         if not (math.isfinite(self.noise_scale) and self.noise_scale >= 0.0):
             raise ValueError(f"sensor noise scale must be finite and >= 0, got {self.noise_scale}")
+        if not (isinstance(self.noise_block, int) and self.noise_block >= 1):
+            raise ValueError(f"noise_block must be an integer >= 1, got {self.noise_block!r}")
         if not (math.isfinite(self.dt) and 0.0 < self.dt <= 0.05):
             raise ValueError(f"dt must be in (0, 0.05] s, got {self.dt}")
 
@@ -162,7 +168,9 @@ class FlightSim:
         self.reading: SensorReading | None = None
         # One sensor sample at t = 0 initialises the filters (no time passes).
         k1, air, fm = state_derivative(state, self.delta, self.wind, P=self.P)
-        reading = self.sensors.sample(0.0, state, air[0], fm, k1, self._noise_row()[5:])
+        # Its own row of normals (the gust part unused), before the first block.
+        row = self.rng.standard_normal(N_NOISE_ROW).tolist()
+        reading = self.sensors.sample(0.0, state, air[0], fm, k1, row[5:])
         self._truth = None
         self.estimate = self.observer.update(reading, self._truth_for(self.observer))
         for obs in self.shadow_observers:
@@ -182,7 +190,8 @@ class FlightSim:
 
     def _noise_row(self) -> list[float]:
         if self._noise_i >= len(self._noise):
-            self._noise = self.rng.standard_normal((_NOISE_BLOCK, 5 + N_NOISE_PER_STEP)).tolist()
+            self._noise = self.rng.standard_normal(
+                (self.config.noise_block, N_NOISE_ROW)).tolist()
             self._noise_i = 0
         row = self._noise[self._noise_i]
         self._noise_i += 1

@@ -13,6 +13,8 @@ import numpy as np
 
 __all__ = ["FlightHistory", "draw_flight", "figure_to_rgb", "save_figure"]
 
+_ROW_FIELDS = [0, 1, 2, 6, 7, 13]  # pn, pe, h, phi, theta, chi in Estimate field order
+
 
 class FlightHistory:
     """Truth and estimate samples at the agent rate: t, pn, pe, h, phi, theta, chi (each)."""
@@ -31,6 +33,11 @@ class FlightHistory:
         self.truth.append((t, truth.pn, truth.pe, truth.h, truth.phi, truth.theta, truth.chi))
         self.estimate.append((t, estimate.pn, estimate.pe, estimate.h, estimate.phi,
                               estimate.theta, estimate.chi))
+
+    def append_rows(self, t: float, truth: np.ndarray, estimate: np.ndarray) -> None:
+        """``append`` from rows in ``Estimate`` field order (the compiled flight's arrays)."""
+        self.truth.append((t, *truth[_ROW_FIELDS].tolist()))
+        self.estimate.append((t, *estimate[_ROW_FIELDS].tolist()))
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         n = len(self.FIELDS)

@@ -26,8 +26,12 @@ from mavsoccer.estimators.messages import SensorReading
 
 __all__ = ["N_NOISE_PER_STEP", "SensorParams", "Sensors"]
 
-# Standard normals a sensor step consumes: gyro 3, accelerometer 3, static 1, differential 1.
-N_NOISE_PER_STEP = 8
+# Standard normals a sensor step takes: gyro 3, accelerometer 3, static 1, differential 1, then
+# five for a GPS fix (bias north, east, height; ground speed; course), used on fix steps only.
+# Drawing the fix's normals with every step's, not from the generator when a fix comes, keeps the
+# generator's stream independent of when fixes fall, so that a batch of aircraft can draw a whole
+# agent step's noise at once (envs/mav/batch.py) and stay in step with this reference.
+N_NOISE_PER_STEP = 13
 _SIGMAS = ("gyro_sigma", "accel_sigma", "static_pres_sigma", "diff_pres_sigma", "gps_n_sigma",
            "gps_e_sigma", "gps_h_sigma", "gps_Vg_sigma", "gps_course_sigma")
 
@@ -68,8 +72,8 @@ class SensorParams:
 class Sensors:
     """Samples every sensor each physics step; GPS every ``gps_period``.
 
-    White noise comes in as a row of ``N_NOISE_PER_STEP`` standard normals from the env's
-    generator; the GPS (five normals a fix) and the gyro bias draw from ``rng`` directly.
+    White noise (and a fix's five normals) come in as a row of ``N_NOISE_PER_STEP`` standard
+    normals from the env's generator; the gyro bias draws from ``rng`` at reset.
     """
 
     def __init__(self, params: SensorParams, dt: float, P: AerosondeParams = AEROSONDE) -> None:
@@ -104,7 +108,7 @@ class Sensors:
         h = -state[2]
         gps_new = self._step % self._gps_every == 0
         if gps_new:
-            self._gps = self._gps_fix(state, ned_velocity)
+            self._gps = self._gps_fix(state, ned_velocity, noise[8:13])
         self._step += 1
         gn, ge, gh, gvg, gchi = self._gps
         return SensorReading(
@@ -120,9 +124,9 @@ class Sensors:
             gn, ge, gh, gvg, gchi, gps_new,
         )
 
-    def _gps_fix(self, state: Sequence[float], vel: Sequence[float]) -> tuple[float, ...]:
+    def _gps_fix(self, state: Sequence[float], vel: Sequence[float],
+                 n: Sequence[float]) -> tuple[float, ...]:
         sp = self.params
-        n = self.rng.standard_normal(5).tolist()
         b = self.gps_bias
         b[0] = self._gm * b[0] + sp.gps_n_sigma * n[0]
         b[1] = self._gm * b[1] + sp.gps_e_sigma * n[1]

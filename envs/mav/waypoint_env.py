@@ -10,19 +10,20 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from mavsoccer.envs.mav.flight import FlightConfig, FlightSim
-from mavsoccer.envs.mav.mission import Mission, MissionConfig, generate_mission, segment_distance
+from mavsoccer.envs.mav.batch import FlightBatch
+from mavsoccer.envs.mav.mission import Mission, MissionConfig, generate_mission
 from mavsoccer.envs.mav.render import FlightHistory, draw_flight, figure_to_rgb
 from mavsoccer.envs.mav.sensors import SensorParams
+from mavsoccer.envs.mav.waypoint_batch import FAILURES, PHYSICS_HZ, WaypointBatch
 from mavsoccer.envs.mav.wind import WIND_LEVELS
 from mavsoccer.estimators.cd_ekf import wrap_angle
 from mavsoccer.estimators.messages import ESTIMATE_FIELDS, Estimate
 from mavsoccer.estimators.observer import OBSERVER_KINDS, ObserverConfig
 
-__all__ = ["CONTROL_MODES", "MAVWaypointConfig", "MAVWaypointEnv"]
+__all__ = ["CONTROL_MODES", "PHYSICS_HZ", "CompiledFlightView", "MAVWaypointConfig",
+           "MAVWaypointEnv"]
 
 CONTROL_MODES = ("surfaces", "attitude", "course")
-PHYSICS_HZ = 100.0  # mavsim ts_simulation = 0.01 s
 
 
 def _as_float(value: Any) -> float | None:
@@ -178,6 +179,7 @@ class MAVWaypointEnv(gym.Env):
         time_limit_s: float | None = None,
         render_mode: str | None = None,
         config: MAVWaypointConfig | None = None,
+        engine: str = "compiled",
     ) -> None:
         # Keyword arguments given override the matching fields of ``config`` (or the defaults).
         given = {"control_mode": control_mode, "estimator": estimator, "wind": wind,
@@ -190,21 +192,29 @@ class MAVWaypointEnv(gym.Env):
                              f"got {render_mode!r}")
         self.config = config
         self.render_mode = render_mode
-        self.sim = FlightSim(FlightConfig(
-            dt=1.0 / PHYSICS_HZ, Va0=config.Va_nominal, wind=config.wind,
-            sensors=config.sensors, noise_scale=float(config.sensor_noise),
-            estimator=config.estimator, observer=config.observer,
-        ))
-        self.substeps = round(PHYSICS_HZ / float(config.agent_rate_hz))
-        self.agent_dt = self.substeps / PHYSICS_HZ
-        self.max_steps = math.ceil(float(config.time_limit_s) / self.agent_dt - 1e-9)
-        self.action_dim = 4 if config.control_mode == "surfaces" else 3
+        self.engine = engine
+        self._batch = batch = WaypointBatch(1, config, engine)
+        self.sim = batch.sims[0] if batch.sims is not None else CompiledFlightView(batch.flight)
+        self.substeps = batch.substeps
+        self.agent_dt = batch.agent_dt
+        self.max_steps = batch.max_steps
+        self.action_dim = batch.action_dim
         self.action_space = spaces.Box(-1.0, 1.0, (self.action_dim,), dtype=np.float32)
-        self.obs_dim = 9 + 4 * config.n_lookahead + self.action_dim
+        self.obs_dim = batch.obs_dim
         self.observation_space = spaces.Box(-10.0, 10.0, (self.obs_dim,), dtype=np.float32)
         self.history = FlightHistory()
         self._fig = None
         self.mission: Mission | None = None
+
+    # --- pickling: the compiled batch holds numba dispatchers' arguments only (arrays and
+    # tuples), so the default state pickles; matplotlib's figure does not and is dropped.
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_fig"] = None
+        state.pop("_ax", None)
+        state.pop("_img", None)
+        return state
 
     # --- gym API ---------------------------------------------------------------------------
 
@@ -218,85 +228,50 @@ class MAVWaypointEnv(gym.Env):
             raise ValueError(f"options['mission'] must be a Mission, got {type(mission).__name__}")
         self.mission = mission
         self._path = mission.path
-        start = mission.start
-        self.sim.reset(rng, start[0], start[1], start[2], mission.start_heading)
-        self.active = 0
-        self.steps = 0
-        self.prev_action = np.zeros(self.action_dim, dtype=np.float32)
-        self._d_active = self._distance_to_active()
-        self._completed = False
-        self._failure = ""
-        self._metric_sums = [0.0] * 5  # cross-track, roll², pitch², course², horizontal pos²
-        self._metric_n = 0
+        self._batch.reset_one(0, rng, mission)
         self._metrics: dict[str, float] | None = None
         self.history.clear()
         self._record()
-        return self._observation(), self._info()
+        return self._batch.obs[0].copy(), self._info()
 
     def step(self, action):
         if self.mission is None:
             raise RuntimeError("call reset() before step()")
         a = self._check_action(action)
-        cfg = self.config
-        sim = self.sim
-        mode = cfg.control_mode
-        if mode == "surfaces":
-            dm = cfg.delta_max
-            delta = (float(a[0]) * dm, float(a[1]) * dm, float(a[2]) * dm, 0.5 * (float(a[3]) + 1))
-            for _ in range(self.substeps):
-                sim.step(delta)
-                if sim.state[2] >= 0.0:
-                    break
-        elif mode == "attitude":
-            phi_c, theta_c = float(a[0]) * cfg.phi_max, float(a[1]) * cfg.theta_max
-            Va_c = cfg.Va_nominal + cfg.Va_range * float(a[2])
-            for _ in range(self.substeps):
-                sim.step_attitude(phi_c, theta_c, Va_c)
-                if sim.state[2] >= 0.0:
-                    break
-        else:
-            chi_c = math.pi * float(a[0])
-            h_c = cfg.h_nominal + cfg.h_range * float(a[1])
-            Va_c = cfg.Va_nominal + cfg.Va_range * float(a[2])
-            for _ in range(self.substeps):
-                sim.step_course(chi_c, h_c, Va_c)
-                if sim.state[2] >= 0.0:
-                    break
-        self.steps += 1
-        self.prev_action = a
-
-        # Reward: progress toward the active waypoint, then the capture test.
-        d = self._distance_to_active()
-        reward = (self._d_active - d) / cfg.progress_scale
-        truth = sim.truth
-        wp = self.mission.waypoints[self.active]
-        if (math.hypot(truth.pn - wp[0], truth.pe - wp[1]) <= cfg.mission.capture_radius
-                and abs(truth.h - wp[2]) <= cfg.mission.capture_altitude):
-            reward += cfg.waypoint_bonus
-            self.active += 1
-            if self.active >= len(self.mission.waypoints):
-                self._completed = True
-                self.active = len(self.mission.waypoints) - 1
-            d = self._distance_to_active()
-        self._d_active = d
-
-        self._failure = self._check_failure()
-        if self._failure:
-            reward -= cfg.crash_penalty
-        terminated = self._completed or bool(self._failure)
-        truncated = not terminated and self.steps >= self.max_steps
-        self._accumulate_metrics()
+        b = self._batch
+        b.step(a[None, :])
+        terminated, truncated = bool(b.terminated[0]), bool(b.truncated[0])
         self._record()
         info = self._info()
         if terminated or truncated:
-            self._metrics = self._compute_metrics()
+            self._metrics = b.metrics(0)
             info["episode_metrics"] = dict(self._metrics)
-        obs = self._observation()
-        if not np.isfinite(reward):  # pragma: no cover - guarded above; never hand out NaN
-            reward = -cfg.crash_penalty
         if self.render_mode == "human":
             self.render()
-        return obs, float(reward), terminated, truncated, info
+        return b.obs[0].copy(), float(b.reward[0]), terminated, truncated, info
+
+    # --- the task's state, read from the batch -----------------------------------------------
+
+    @property
+    def active(self) -> int:
+        """Index of the active waypoint."""
+        return int(self._batch.active[0])
+
+    @property
+    def steps(self) -> int:
+        return int(self._batch.steps[0])
+
+    @property
+    def prev_action(self) -> np.ndarray:
+        return self._batch.prev_action[0].copy()
+
+    @property
+    def _completed(self) -> bool:
+        return bool(self._batch.completed[0])
+
+    @property
+    def _failure(self) -> str:
+        return FAILURES[int(self._batch.failure[0])]
 
     def render(self):
         if self.render_mode is None:
@@ -337,35 +312,7 @@ class MAVWaypointEnv(gym.Env):
             return dict(self._metrics)
         if self.mission is None:
             raise RuntimeError("call reset() before episode_metrics()")
-        return self._compute_metrics()
-
-    def _accumulate_metrics(self) -> None:
-        truth, est = self.sim.truth, self.sim.estimate
-        a = self._path[self.active]
-        b = self._path[self.active + 1]
-        s = self._metric_sums
-        s[0] += segment_distance(truth.pn, truth.pe, a, b)
-        s[1] += (est.phi - truth.phi) ** 2
-        s[2] += (est.theta - truth.theta) ** 2
-        s[3] += wrap_angle(est.chi - truth.chi) ** 2
-        s[4] += (est.pn - truth.pn) ** 2 + (est.pe - truth.pe) ** 2
-        self._metric_n += 1
-
-    def _compute_metrics(self) -> dict[str, float]:
-        n = self._metric_n
-        s = self._metric_sums
-        nan = float("nan")
-        return {
-            "completed": 1.0 if self._completed else 0.0,
-            "time_s": float(self.steps * self.agent_dt),
-            "cross_track_m": s[0] / n if n else nan,
-            "roll_rms_deg": math.degrees(math.sqrt(s[1] / n)) if n else nan,
-            "pitch_rms_deg": math.degrees(math.sqrt(s[2] / n)) if n else nan,
-            "course_rms_deg": math.degrees(math.sqrt(s[3] / n)) if n else nan,
-            "position_rms_m": math.sqrt(s[4] / n) if n else nan,
-            "waypoints_reached": float(self.active + (1 if self._completed else 0)),
-            "failed": 1.0 if self._failure else 0.0,
-        }
+        return self._batch.metrics(0)
 
     # --- helpers -----------------------------------------------------------------------------
 
@@ -381,76 +328,70 @@ class MAVWaypointEnv(gym.Env):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"MAVWaypointEnv expects a finite action of shape "
                              f"({self.action_dim},), got {a.tolist()}")
-        return np.clip(a, -1.0, 1.0).astype(np.float32)
-
-    def _distance_to_active(self) -> float:
-        t = self.sim.truth
-        wp = self.mission.waypoints[self.active]
-        return math.sqrt((t.pn - wp[0]) ** 2 + (t.pe - wp[1]) ** 2 + (t.h - wp[2]) ** 2)
-
-    def _check_failure(self) -> str:
-        cfg = self.config
-        t = self.sim.truth
-        if not all(math.isfinite(v) for v in self.sim.state):
-            return "non-finite state"
-        if t.h <= 0.0:
-            return "ground contact"
-        if abs(t.phi) > cfg.phi_limit or abs(t.theta) > cfg.theta_limit:
-            return "attitude out of envelope"
-        if not cfg.Va_min <= t.Va <= cfg.Va_max:
-            return "airspeed out of envelope"
-        a, b = self._path[self.active], self._path[self.active + 1]
-        if segment_distance(t.pn, t.pe, a, b) > cfg.max_range:
-            return "left the mission area"
-        return ""
-
-    def _observation(self) -> np.ndarray:
-        est = self.sim.estimate  # the truth itself only when estimator="truth"
-        cfg = self.config
-        chi = est.chi
-        c, s = math.cos(chi), math.sin(chi)
-        obs = [
-            est.phi / math.pi, est.theta / (0.5 * math.pi),
-            est.p / math.pi, est.q / math.pi, est.r / math.pi,
-            s, c, (est.h - 100.0) / 50.0, (est.Va - 25.0) / 10.0,
-        ]
-        wps = self.mission.waypoints
-        for j in range(cfg.n_lookahead):
-            i = self.active + j
-            if i < len(wps) and not self._completed:
-                dn, de = wps[i][0] - est.pn, wps[i][1] - est.pe
-                obs += [(c * dn + s * de) / 500.0, (-s * dn + c * de) / 500.0,
-                        (wps[i][2] - est.h) / 50.0, 1.0]
-            else:
-                obs += [0.0, 0.0, 0.0, 0.0]
-        out = np.array(obs + self.prev_action.tolist(), dtype=np.float32)
-        np.nan_to_num(out, copy=False, nan=0.0, posinf=10.0, neginf=-10.0)
-        return np.clip(out, -10.0, 10.0)
+        return a
 
     def _record(self) -> None:
-        self.history.append(self.sim.t, self.sim.truth, self.sim.estimate)
+        f = self._batch.flight
+        self.history.append_rows(float(f.t[0]), f.truth[0], f.est[0])
 
     def _info(self) -> dict[str, Any]:
-        truth: Estimate = self.sim.truth
-        est: Estimate = self.sim.estimate
-        t, e = truth.as_dict(), est.as_dict()
+        """Fresh objects every call: a caller may keep an info (Gymnasium's passive checker
+        asks that consecutive infos share nothing)."""
+        b = self._batch
+        f = b.flight
+        truth, est = f.truth[0].tolist(), f.est[0].tolist()
+        t = dict(zip(ESTIMATE_FIELDS, truth, strict=True))
+        e = dict(zip(ESTIMATE_FIELDS, est, strict=True))
         err = {k: e[k] - t[k] for k in ESTIMATE_FIELDS}
         for k in ("phi", "theta", "psi", "chi"):
             err[k] = wrap_angle(err[k])
         m = self.mission
+        active = int(b.active[0])
         return {
             "truth": t,
             "estimate": e,
             "estimate_error": err,
             "mission": {
-                "waypoints": m.waypoints.copy(),
-                "start": m.start,
+                # Fixed shape (max waypoints, 3) whatever the mission, so that vectorised
+                # envs can stack infos; rows past ``n_waypoints`` are zeros.
+                "waypoints": b.wps[0].copy(),
+                "n_waypoints": int(b.n_wp[0]),
+                "start": np.array(m.start, dtype=float),
                 "start_heading": m.start_heading,
-                "active_index": self.active,
-                "reached": self.active + (1 if self._completed else 0),
+                "active_index": active,
+                "reached": active + (1 if b.completed[0] else 0),
                 "capture_radius": self.config.mission.capture_radius,
                 "turn_radius": self.config.mission.turn_radius,
             },
-            "t": self.sim.t,
-            "failure": self._failure,
+            "t": float(f.t[0]),
+            "failure": FAILURES[int(b.failure[0])],
         }
+
+
+class CompiledFlightView:
+    """The compiled flight of aircraft ``i`` in ``FlightSim``'s terms (state, truth, estimate,
+    t, observer covariances), for analysis and tests."""
+
+    def __init__(self, flight: FlightBatch, i: int = 0) -> None:
+        self._f = flight
+        self._i = i
+
+    @property
+    def state(self) -> list[float]:
+        return self._f.x[self._i].tolist()
+
+    @property
+    def truth(self) -> Estimate:
+        return self._f.truth_of(self._i)
+
+    @property
+    def estimate(self) -> Estimate:
+        return self._f.estimate_of(self._i)
+
+    @property
+    def t(self) -> float:
+        return float(self._f.t[self._i])
+
+    @property
+    def covariances(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        return self._f.covariances_of(self._i)

@@ -36,7 +36,9 @@ def test_ekf_beats_inversion_on_the_chapter_manoeuvre(seed):
 
 
 def test_ekf_beats_inversion_on_a_waypoint_mission_and_keeps_p_spd():
-    env = MAVWaypointEnv(wind="light")
+    # The reference engine (FlightSim) carries a shadow observer; the compiled engine flies the
+    # same flight (tests/envs/mav/test_compiled.py).
+    env = MAVWaypointEnv(wind="light", engine="reference")
     shadow = env.sim.add_shadow_observer("lpf")
     agent = GuidanceAgent(env)
     obs, info = env.reset(seed=11)

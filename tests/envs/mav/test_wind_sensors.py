@@ -90,9 +90,12 @@ def test_gps_bias_is_a_slow_gauss_markov_process():
     state = list(trim.state)
     k1, air, fm = state_derivative(state, trim.delta, (0.0,) * 6)
     biases = []
+    rng = np.random.default_rng(1)
     for _ in range(400):  # 400 fixes of 1 s
         for _ in range(100):
-            sensors.sample(0.0, state, air[0], fm, k1, [0.0] * N_NOISE_PER_STEP)
+            # White noise off; the fix's five normals (the row's last five) drawn.
+            row = [0.0] * (N_NOISE_PER_STEP - 5) + rng.standard_normal(5).tolist()
+            sensors.sample(0.0, state, air[0], fm, k1, row)
         biases.append(sensors.gps_bias[0])
     steps = np.diff(biases)
     # Increments are the 0.21 m driving noise; the bias itself wanders far wider.
