@@ -44,7 +44,7 @@ class TrainConfig:
     n_timesteps: int
     policy: str = "MlpPolicy"
     n_envs: int = 1
-    vec_env: str = "dummy"  # "dummy" or "subproc"
+    vec_env: str = "dummy"  # "dummy", "subproc" or "batched" (the env's VectorEnv)
     normalize: dict[str, Any] = field(default_factory=dict)  # VecNormalize kwargs; {} = off
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     hyperparams: dict[str, Any] = field(default_factory=dict)  # algorithm constructor kwargs
@@ -86,8 +86,15 @@ def load_train_config(env_id: str, algo: str, path: Path | str | None = None) ->
         raise ValueError(f"{path} [{algo}]: n_timesteps is required")
     entry["n_timesteps"] = int(float(entry["n_timesteps"]))
     config = TrainConfig(env_id=env_id, algo=algo, **entry)
-    if config.vec_env not in ("dummy", "subproc"):
-        raise ValueError(f"vec_env must be 'dummy' or 'subproc', got {config.vec_env!r}")
+    if config.vec_env not in ("dummy", "subproc", "batched"):
+        raise ValueError(f"vec_env must be 'dummy', 'subproc' or 'batched', "
+                         f"got {config.vec_env!r}")
+    if config.vec_env == "batched":
+        from mavsoccer.agents.vec_env import has_vector_entry_point
+
+        if not has_vector_entry_point(config.env_id):
+            raise ValueError(f"vec_env 'batched' needs a vector entry point; {config.env_id} "
+                             f"has none")
     return config
 
 
@@ -251,10 +258,19 @@ def train(env_id: str, algo: str, config_path: Path | str | None = None,
 
     # Training seeds: seed * 1000 + env index; far below the validation and held-out ranges.
     vec_cls = SubprocVecEnv if config.vec_env == "subproc" else DummyVecEnv
-    train_env = make_vec_env(config.env_id, n_envs=config.n_envs, seed=seed * 1000,
-                             env_kwargs=config.env_kwargs, vec_env_cls=vec_cls)
-    eval_env = make_vec_env(config.env_id, n_envs=1, seed=VALIDATION_SEED_BASE + seed,
-                            env_kwargs=config.env_kwargs)
+    if config.vec_env == "batched":  # the env's own VectorEnv, all envs as arrays in one process
+        from mavsoccer.agents.vec_env import make_batched_vec_env
+
+        train_env = make_batched_vec_env(config.env_id, config.n_envs, seed * 1000,
+                                         config.env_kwargs)
+        # The same wrapper chain as the training env (VecNormalize syncs along it).
+        eval_env = make_batched_vec_env(config.env_id, 1, VALIDATION_SEED_BASE + seed,
+                                        config.env_kwargs)
+    else:
+        train_env = make_vec_env(config.env_id, n_envs=config.n_envs, seed=seed * 1000,
+                                 env_kwargs=config.env_kwargs, vec_env_cls=vec_cls)
+        eval_env = make_vec_env(config.env_id, n_envs=1, seed=VALIDATION_SEED_BASE + seed,
+                                env_kwargs=config.env_kwargs)
     if config.normalize:
         train_env = VecNormalize(train_env, **config.normalize)
         eval_env = VecNormalize(eval_env, training=False, norm_reward=False,

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-__all__ = ["ENV_IDS", "GYM_ENV_SPECS", "PARALLEL_ENV_ID"]
+__all__ = ["ENV_IDS", "GYM_ENV_SPECS", "PARALLEL_ENV_ID", "VECTOR_ENTRY_POINTS"]
 
 # id -> entry point. No ``max_episode_steps``: every env truncates itself at its own time limit,
 # which its keyword arguments set (``time_limit_s``, ``match_seconds``, ...) and which it needs
@@ -33,11 +33,18 @@ GYM_ENV_SPECS: dict[str, str] = {
 
 ENV_IDS: tuple[str, ...] = tuple(GYM_ENV_SPECS)
 
+# Envs with a batched implementation: ``gym.make_vec(id, num_envs=N)`` builds it (or with
+# ``vectorization_mode="vector_entry_point"``); "sync" and "async" still stack single envs.
+VECTOR_ENTRY_POINTS: dict[str, str] = {
+    "mavsoccer/MAVWaypoint-v0": "mavsoccer.envs.mav.vector_env:MAVWaypointVectorEnv",
+}
+
 PARALLEL_ENV_ID = "mavsoccer/Soccer5v5-v0"
 
 for _env_id, _entry_point in GYM_ENV_SPECS.items():
     if _env_id not in gym.registry:
-        gym.register(id=_env_id, entry_point=_entry_point)
+        gym.register(id=_env_id, entry_point=_entry_point,
+                     vector_entry_point=VECTOR_ENTRY_POINTS.get(_env_id))
 
 
 def _register_pettingzoo() -> None:

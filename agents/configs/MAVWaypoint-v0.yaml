@@ -1,11 +1,13 @@
 # Hyper-parameters for mavsoccer/MAVWaypoint-v0, keyed by algorithm (RL-Zoo layout).
 # The task the leaderboard scores: attitude mode (roll, pitch and airspeed commands closed by the
 # autopilot's inner loops), EKF observations, light wind - the env's defaults.
-# Budgets fit a 2-core machine (the env runs ~800 steps/s on one core with the EKF on).
+# Budgets fit a 2-core machine. vec_env: batched flies the n_envs aircraft as arrays in one
+# compiled loop (mavsoccer.envs.mav.vector_env); the same missions as "dummy" for the same seed.
 ppo:
   # 500k steps (19 min) completed 5 of 20 held-out missions; 1.2M (49 min) completes all 20.
   n_timesteps: !!float 1.2e6
   n_envs: 4
+  vec_env: batched
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.99}
   hyperparams:
     n_steps: 1024
@@ -24,6 +26,7 @@ sac:
   # normalisation SAC's entropy term swamped them (return ~2 after 200k steps).
   n_timesteps: !!float 2e5
   n_envs: 1
+  vec_env: batched
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.99}
   hyperparams:
     learning_rate: !!float 3e-4
@@ -40,6 +43,7 @@ sac:
 td3:
   n_timesteps: !!float 2e5
   n_envs: 1
+  vec_env: batched
   normalize: {norm_obs: true, norm_reward: false}
   hyperparams:
     learning_rate: !!float 1e-3
@@ -54,6 +58,7 @@ recurrent_ppo:
   policy: MlpLstmPolicy
   n_timesteps: !!float 5e5
   n_envs: 4
+  vec_env: batched
   normalize: {norm_obs: true, norm_reward: true, gamma: 0.99}
   hyperparams:
     n_steps: 512
