@@ -154,23 +154,24 @@ class MAVWaypointVectorEnv(VectorEnv):
         reward = np.where(stepping, b.reward, 0.0)
         terminated = stepping & b.terminated
         truncated = stepping & b.truncated
-        infos = self._infos(done)
         if self.autoreset_mode is AutoresetMode.NEXT_STEP:
             for i in np.flatnonzero(resetting):
                 self._reset_one(int(i), None)
             self._needs_reset = done
+            infos = self._infos(done)
             obs = b.obs.copy()
         else:
-            obs = b.obs.copy()
+            infos = self._infos(done)
             if done.any():
-                infos["final_obs"] = np.where(done[:, None], obs, 0.0).astype(np.float32)
-                infos["_final_obs"] = done.copy()
-                infos["final_info"] = {k: v for k, v in infos.items()
-                                       if not k.startswith("final")}
-                infos["_final_info"] = done.copy()
+                final_obs = np.where(done[:, None], b.obs, 0.0).astype(np.float32)
+                final_info = infos
                 for i in np.flatnonzero(done):
                     self._reset_one(int(i), None)
-                obs = b.obs.copy()
+                # The reset sub-envs' first infos; the ending step's in final_info.
+                infos = self._infos(None)
+                infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
+                infos["final_info"], infos["_final_info"] = final_info, done.copy()
+            obs = b.obs.copy()
         return obs, reward, terminated, truncated, infos
 
     def _infos(self, done: np.ndarray | None) -> dict[str, Any]:
