@@ -91,7 +91,8 @@ def _fly_both(config: FlightConfig, mode: int, seconds: float, seed: int = 5):
     worst = 0.0
     for m in range(round(seconds * 10)):
         if mode == MODE_ATTITUDE:
-            cmd = (0.4 * np.sin(m / 50), trim.theta + 0.05 * np.cos(m / 30), 25 + 2 * np.sin(m / 70))
+            cmd = (0.4 * np.sin(m / 50), trim.theta + 0.05 * np.cos(m / 30),
+                   25 + 2 * np.sin(m / 70))
         elif mode == MODE_COURSE:
             cmd = (np.pi * np.sin(m / 90), 100 + 20 * np.sin(m / 60), 25.0)
         else:
