@@ -12,6 +12,11 @@ light):
 - ``autopilot`` — successive loop closure with gains from the book's formulas.
 - ``flight`` — one aircraft: truth, wind, sensors, estimator (``mavsoccer.estimators``) and
   autopilot at 100 Hz; ``manoeuvre`` — the chapter's test manoeuvre.
-- ``mission`` — seeded waypoint missions; ``waypoint_env`` — ``mavsoccer/MAVWaypoint-v0``
-  (``MAVWaypointEnv``); ``render`` — flight pictures.
+- ``compiled`` — the same dynamics, gusts, sensors and autopilot compiled with numba, on
+  arrays (the estimators' counterpart is ``mavsoccer.estimators.compiled``); ``batch`` — N
+  aircraft flown by one compiled 100 Hz loop (``FlightBatch``).
+- ``mission`` — seeded waypoint missions; ``waypoint_batch`` — the waypoint task for N
+  aircraft (reward, capture, observation); ``waypoint_env`` — ``mavsoccer/MAVWaypoint-v0``
+  (``MAVWaypointEnv``, N = 1); ``vector_env`` — its batched ``VectorEnv``; ``render`` —
+  flight pictures.
 """

@@ -26,12 +26,16 @@ from mavsoccer.envs.mav.flight import N_NOISE_ROW, FlightConfig, nominal_trim
 from mavsoccer.envs.mav.params import AEROSONDE, AerosondeParams
 from mavsoccer.envs.mav.wind import WIND_LEVELS, DrydenGusts, draw_steady_wind
 from mavsoccer.estimators import compiled as E
-from mavsoccer.estimators.messages import Estimate
+from mavsoccer.estimators.messages import ESTIMATE_FIELDS, Estimate
 
 __all__ = ["MODE_ATTITUDE", "MODE_COURSE", "MODE_SURFACES", "FlightBatch"]
 
 MODE_SURFACES, MODE_ATTITUDE, MODE_COURSE = 0, 1, 2
 E_READING = C.N_READING
+# The compiled code indexes estimate rows by position (phi = 6, chi = 13, ...).
+if ESTIMATE_FIELDS != ("pn", "pe", "h", "Va", "alpha", "beta", "phi", "theta", "psi", "p", "q",
+                       "r", "Vg", "chi", "wn", "we"):  # pragma: no cover
+    raise ImportError("Estimate's field order changed; update envs/mav/compiled.py")
 
 
 @numba.njit(cache=True, nogil=True)

@@ -5,9 +5,8 @@ state ``[pn, pe, pd, u, v, w, e0, e1, e2, e3, p, q, r]`` in NED, air data from t
 minus the wind, lift and drag with the stall blend and the parabolic drag polar, the McLain
 motor–propeller equilibrium, and RK4 with quaternion renormalisation.
 
-Everything here works on Python floats and tuples, not numpy arrays: at 100 Hz the physics is
-called 5,000 times per wall-clock second in the env's budget, and numpy's per-call overhead on
-13-element arrays would cost more than the arithmetic (bench/bench_mav.py measures the split).
+These pure-Python functions are the reference: ``compiled.py`` is the same arithmetic compiled
+with numba for the env's 100 Hz loop, and tests/envs/mav/test_compiled.py holds the two together.
 Unlike mavsim, which holds the forces from the start of the step through all four RK4 stages,
 ``rk4_step`` re-evaluates air data and forces at every stage (the wind is held over the step).
 """

@@ -9,6 +9,9 @@ chapter's figures both drive it. Per physics step ``k`` (state x_k, estimate x̂
 4. RK4 carries x_k to x_{k+1};
 5. the observer takes the sample and propagates to t_{k+1}, giving x̂_{k+1}.
 
+``FlightSim`` is the pure-Python reference of this loop; ``batch.FlightBatch`` flies it compiled
+for N aircraft at once (the env's default engine), on the same random numbers.
+
 The autopilot acts on the estimate by default (``control_on="estimate"``); the reproduction flies
 the chapter's manoeuvre on the truth (``"truth"``) so that every estimator sees the same flight.
 """

@@ -153,9 +153,11 @@ class MAVWaypointEnv(gym.Env):
 
     ``truth``, ``estimate``, ``estimate_error`` (estimate − truth, angles wrapped): dicts of
     pn, pe, h, Va, alpha, beta, phi, theta, psi, p, q, r, Vg, chi, wn, we. ``mission``: the
-    ``waypoints`` array (k, 3 — north, east, altitude), ``start``, ``active_index``,
-    ``reached``, ``capture_radius``, ``turn_radius``. A guidance law may use ``estimate`` and
-    ``mission``; ``truth`` is for analysis only.
+    ``waypoints`` array, of fixed shape (max waypoints, 3 — north, east, altitude) whatever the
+    mission so that vectorised envs can stack it, its first ``n_waypoints`` rows the mission
+    and zeros after; ``start``, ``active_index``, ``reached``, ``capture_radius``,
+    ``turn_radius``. A guidance law may use ``estimate`` and ``mission``; ``truth`` is for
+    analysis only. Every info is built fresh: keeping one is safe.
 
     ## Arguments
 
@@ -164,7 +166,12 @@ class MAVWaypointEnv(gym.Env):
     ``agent_rate_hz`` (divides 100), ``time_limit_s``, ``render_mode`` ("rgb_array" | "human"),
     and ``config=MAVWaypointConfig(...)`` for everything else (keyword arguments given override
     its fields). Defaults: "attitude", "ekf", "light", 1.0, 10 Hz, 300 s. Bad values raise
-    ValueError.
+    ValueError. ``engine``: "compiled" (default; the numba loop of ``batch.py``) or
+    "reference" (the pure-Python ``FlightSim``, the same flight to rounding, about 15 times
+    slower; its ``env.sim`` takes shadow observers).
+
+    ``gym.make_vec("mavsoccer/MAVWaypoint-v0", num_envs=N)`` builds ``MAVWaypointVectorEnv``
+    (``vector_env.py``): N of these flown as arrays, the same flights for the same seeds.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}

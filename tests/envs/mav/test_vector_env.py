@@ -127,3 +127,31 @@ def test_sb3_adapter_equals_dummy_vec_env_on_single_envs():
     assert ends >= 2
     a.close()
     b.close()
+
+
+def test_training_configs_ask_for_the_batched_env_only_where_there_is_one(tmp_path):
+    from mavsoccer.agents.train import load_train_config
+
+    assert load_train_config(ENV_ID, "ppo").vec_env == "batched"
+    bad = tmp_path / "OmniGoTo-v0.yaml"
+    bad.write_text("ppo:\n  n_timesteps: 1000\n  vec_env: batched\n")
+    with pytest.raises(ValueError, match="vector entry point"):
+        load_train_config("mavsoccer/OmniGoTo-v0", "ppo", bad)
+
+
+def test_train_runs_on_the_batched_env(tmp_path):
+    import yaml
+
+    from mavsoccer.agents.train import train
+
+    path = tmp_path / "MAVWaypoint-v0.yaml"
+    path.write_text(yaml.safe_dump({"ppo": {
+        "n_timesteps": 256, "n_envs": 2, "vec_env": "batched",
+        "normalize": {"norm_obs": True, "norm_reward": True},
+        "env_kwargs": {"time_limit_s": 5.0},
+        "hyperparams": {"n_steps": 64, "batch_size": 64, "n_epochs": 1},
+        "policy_kwargs": {"net_arch": [16, 16]}, "eval_freq": 128, "eval_episodes": 1}}))
+    result = train(ENV_ID, "ppo", config_path=path, runs_dir=tmp_path / "runs", progress=False)
+    assert result.checkpoint.is_file() and result.timesteps == 256
+    evaluations = np.load(result.run_dir / "evaluations.npz")
+    assert len(evaluations["timesteps"]) == 2  # the EvalCallback ran on the batched eval env
