@@ -45,12 +45,28 @@ from mavsoccer.agents.recipe import (
     save_run,
     zoo_config_path,
 )
+from mavsoccer.envs import VECTOR_ENTRY_POINTS
 
 __all__ = ["CONFIG_DIR", "VEC_ENV_FACTORIES", "TrainConfig", "TrainResult", "load_train_config",
            "train"]
 
 # env id -> (n_envs, seed, env_kwargs) -> VecEnv for the training envs (see the module docstring).
 VEC_ENV_FACTORIES: dict[str, Callable[[int, int, dict[str, Any]], Any]] = {}
+
+
+def _batched_factory(env_id: str) -> Callable[[int, int, dict[str, Any]], Any]:
+    def factory(n_envs: int, seed: int, env_kwargs: dict[str, Any]) -> Any:
+        from mavsoccer.agents.vec_env import make_batched_vec_env
+
+        return make_batched_vec_env(env_id, n_envs, seed, env_kwargs)
+
+    return factory
+
+
+# Envs with a batched implementation train on it: the same missions as the zoo's DummyVecEnv for
+# the same seeds (tests/envs/mav/test_vector_env.py), several times faster.
+for _env_id in VECTOR_ENTRY_POINTS:
+    VEC_ENV_FACTORIES[_env_id] = _batched_factory(_env_id)
 
 
 def plot_learning_curve(evaluations: Path, out: Path, title: str) -> Path | None:
@@ -84,7 +100,9 @@ def _experiment(config: TrainConfig, seed: int, run_dir: Path, config_path: Path
     class ProtocolExperiment(ExperimentManager):
         def create_envs(self, n_envs: int, eval_env: bool = False, no_log: bool = False):
             factory = VEC_ENV_FACTORIES.get(config.env_id)
-            if factory is not None and not eval_env:
+            # A batched VecEnv has no per-env Gymnasium wrapper: a config with an env_wrapper
+            # (a hybrid's) trains on the zoo's per-env envs.
+            if factory is not None and not eval_env and self.env_wrapper is None:
                 return self._maybe_normalize(factory(n_envs, seed * 1000, self.env_kwargs),
                                              eval_env)
             zoo_seed = self.seed
