@@ -20,7 +20,7 @@ single-agent run: ``selfplay.train_team`` trains it with the same config and the
 
 ``VEC_ENV_FACTORIES`` lets an env bring its own training VecEnv (e.g. a batched one): a factory
 ``(n_envs, seed, env_kwargs) -> VecEnv`` registered under the env id replaces the zoo's
-``make_vec_env`` for the training envs (the validation env stays a plain one).
+``make_vec_env`` for the training envs and the validation env.
 """
 
 from __future__ import annotations
@@ -102,8 +102,11 @@ def _experiment(config: TrainConfig, seed: int, run_dir: Path, config_path: Path
             factory = VEC_ENV_FACTORIES.get(config.env_id)
             # A batched VecEnv has no per-env Gymnasium wrapper: a config with an env_wrapper
             # (a hybrid's) trains on the zoo's per-env envs.
-            if factory is not None and not eval_env and self.env_wrapper is None:
-                return self._maybe_normalize(factory(n_envs, seed * 1000, self.env_kwargs),
+            if factory is not None and self.env_wrapper is None:
+                # The validation env is batched too (one env, the validation seeds): SB3 syncs
+                # VecNormalize statistics along wrapper chains that must match.
+                env_seed = VALIDATION_SEED_BASE + seed if eval_env else seed * 1000
+                return self._maybe_normalize(factory(n_envs, env_seed, self.env_kwargs),
                                              eval_env)
             zoo_seed = self.seed
             self.seed = VALIDATION_SEED_BASE + seed if eval_env else seed * 1000

@@ -154,5 +154,6 @@ def test_mav_training_runs_on_the_batched_env(tmp_path, monkeypatch):
     protocol.write_text(yaml.safe_dump({"ppo": {ENV_ID: {"eval_freq": 128, "eval_episodes": 1}}}))
     result = train(ENV_ID, "ppo", config_path=zoo, protocol_path=protocol,
                    runs_dir=tmp_path / "runs", progress=False)
-    assert [args[:2] for args in built] == [(ENV_ID, 2)]  # the training envs, batched
+    # The training envs and the validation env, both batched (seeds from the protocol).
+    assert sorted(args[:2] for args in built) == [(ENV_ID, 1), (ENV_ID, 2)]
     assert result.checkpoint.is_file() and result.timesteps == 256
