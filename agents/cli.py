@@ -106,16 +106,21 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 def _cmd_train(args: argparse.Namespace) -> int:
     from mavsoccer.agents import inputs
-    from mavsoccer.agents.recipe import load_train_config
-    from mavsoccer.agents.train import train
+    from mavsoccer.agents.train import resolve_run, train
 
     inputs.check_seed(args.seed, "--seed")
     inputs.check_count(args.timesteps, "--timesteps")
-    load_train_config(args.env_id, args.algo, args.config, args.protocol)  # refuses a bad config
-    inputs.check_output_dir(args.runs_dir, "--runs-dir")
+    inputs.check_count(args.checkpoint_every, "--checkpoint-every")
+    inputs.check_count(args.stop_after, "--stop-after")
+    # Refuses a bad config, an unknown hybrid, or a run folder that cannot be resumed.
+    resolve_run(args.env_id, args.algo, args.config, args.timesteps, args.seed, args.runs_dir,
+                args.protocol, args.resume, args.hybrid)
+    inputs.check_output_dir(args.resume or args.runs_dir,
+                            "--resume" if args.resume else "--runs-dir")
     result = train(args.env_id, args.algo, config_path=args.config, timesteps=args.timesteps,
                    seed=args.seed, runs_dir=args.runs_dir, progress=not args.no_progress,
-                   protocol_path=args.protocol)
+                   protocol_path=args.protocol, resume=args.resume, hybrid=args.hybrid,
+                   checkpoint_every=args.checkpoint_every, stop_after=args.stop_after)
     print(f"trained {result.timesteps} steps in {result.wall_time_s:.0f} s -> {result.checkpoint}")
     return 0
 
@@ -234,6 +239,15 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--timesteps", type=int, help="override the config's n_timesteps")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--runs-dir", default="runs", help="runs/<env>/<algo>/<seed>/ under here")
+    tr.add_argument("--hybrid", help="train a residual on a baseline (agents/hybrids.py HYBRIDS, "
+                    "e.g. residual_guidance); its run is runs/<env>/<algo>-<hybrid>/<seed>/")
+    tr.add_argument("--resume", metavar="RUN_DIR", help="continue that run from its last "
+                    "checkpoint (weights, optimizer, normaliser, timesteps, self-play pool), "
+                    "with its recorded config and seed")
+    tr.add_argument("--checkpoint-every", type=int, default=50_000, metavar="STEPS",
+                    help="write RUN_DIR/resume/ every STEPS timesteps (default 50000)")
+    tr.add_argument("--stop-after", type=int, metavar="STEPS", help="end this stage after "
+                    "STEPS timesteps, checkpointed; continue it with --resume")
     tr.add_argument("--no-progress", action="store_true")
     tr.set_defaults(func=_cmd_train)
 

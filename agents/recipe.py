@@ -20,7 +20,6 @@ import ast
 import json
 import platform
 import sys
-import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -84,6 +83,7 @@ class TrainConfig:
     eval_episodes: int = 5
     selfplay: dict[str, Any] = field(default_factory=dict)  # 5v5 only, see selfplay.py
     config_file: str = ""
+    hybrid: str = ""  # a hybrids.HYBRIDS name: the policy learns a residual on its baseline
 
     def zoo_entry(self) -> dict[str, Any]:
         """This config as an entry of an RL Zoo3 ``<algo>.yml`` (under its env id)."""
@@ -323,9 +323,7 @@ def run_metadata(config: TrainConfig, seed: int, timesteps: int, wall_time_s: fl
         "seed": seed,
         "timesteps": timesteps,
         "wall_time_s": round(wall_time_s, 1),
-        "command": "mavsoccer train " + " ".join(sys.argv[2:]) if sys.argv[1:2] == ["train"]
-        else f"mavsoccer train {config.env_id} --algo {config.algo} --seed {seed}"
-        f" --timesteps {timesteps}",
+        "command": command_line(config, seed),
         "config": asdict(config),
         "stable_baselines3": stable_baselines3.__version__,
         "torch": torch.__version__,
@@ -334,10 +332,18 @@ def run_metadata(config: TrainConfig, seed: int, timesteps: int, wall_time_s: fl
     }
 
 
+def command_line(config: TrainConfig, seed: int) -> str:
+    """The command of this process if it is ``mavsoccer train``, else its equivalent."""
+    if sys.argv[1:2] == ["train"]:
+        return "mavsoccer train " + " ".join(sys.argv[2:])
+    return (f"mavsoccer train {config.env_id} --algo {config.algo} --seed {seed} --timesteps "
+            f"{config.n_timesteps}" + (f" --hybrid {config.hybrid}" if config.hybrid else ""))
+
+
 def write_config_record(config: TrainConfig, out: Path) -> Path:
     """The run's ``config.yaml``: its entry in RL Zoo3's format (``{env id: entry}``), loadable
     with ``--conf-file``, and our protocol keys as a comment header."""
-    ours = {k: getattr(config, k) for k in _PROTOCOL_KEYS if getattr(config, k)}
+    ours = {k: getattr(config, k) for k in (*_PROTOCOL_KEYS, "hybrid") if getattr(config, k)}
     header = (f"# RL Zoo3 {ZOO_ALGOS[config.algo]}.yml entry of this run (from "
               f"{config.config_file or 'a config'}); protocol.yml keys: {json.dumps(ours)}\n")
     out.write_text(header + yaml.safe_dump({config.env_id: config.zoo_entry()}, sort_keys=False))
@@ -345,29 +351,23 @@ def write_config_record(config: TrainConfig, out: Path) -> Path:
 
 
 def save_run(model: Any, config: TrainConfig, seed: int, run_dir: Path, wall_time_s: float,
-             extra_meta: dict[str, Any] | None = None) -> TrainResult:
-    """The safe checkpoint, ``meta.json`` and ``config.yaml`` of a finished run in ``run_dir``."""
-    meta = run_metadata(config, seed, int(model.num_timesteps), wall_time_s)
+             extra_meta: dict[str, Any] | None = None, timesteps: int | None = None
+             ) -> TrainResult:
+    """The safe checkpoint, ``meta.json`` and ``config.yaml`` of a run (or of a stage of it) in
+    ``run_dir``; ``timesteps``: the count its weights belong to (default the model's)."""
+    timesteps = int(model.num_timesteps) if timesteps is None else int(timesteps)
+    meta = run_metadata(config, seed, timesteps, wall_time_s)
+    if config.hybrid:
+        from mavsoccer.agents.hybrids import HYBRIDS
+
+        meta.update({"hybrid": config.hybrid, "base": HYBRIDS[config.hybrid].base})
     meta.update(extra_meta or {})
     checkpoint = save_checkpoint(model, run_dir / "model.zip", config.algo, config.policy,
                                  config.policy_kwargs, observation_normalizer(model.get_env()),
                                  meta)
     (run_dir / "meta.json").write_text(json.dumps(meta, indent=2))
     write_config_record(config, run_dir / "config.yaml")
-    return TrainResult(run_dir, checkpoint, wall_time_s, int(model.num_timesteps))
-
-
-def learn_and_save(model: Any, config: TrainConfig, seed: int, run_dir: Path, callbacks: list,
-                   progress: bool, description: str,
-                   extra_meta: dict[str, Any] | None = None) -> TrainResult:
-    """Learn with a progress bar, then ``save_run`` (the self-play team's path)."""
-    if progress:
-        callbacks = [*callbacks, ProgressBar(rounded_timesteps(model, config.n_timesteps),
-                                             description)]
-    start = time.perf_counter()
-    model.learn(total_timesteps=config.n_timesteps, callback=callbacks,
-                tb_log_name=f"{config.algo}_{seed}")
-    return save_run(model, config, seed, run_dir, time.perf_counter() - start, extra_meta)
+    return TrainResult(run_dir, checkpoint, wall_time_s, timesteps)
 
 
 def learning_curve(evaluations: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:

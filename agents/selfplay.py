@@ -14,7 +14,8 @@ The recipe, top to bottom:
 4. evaluation: every ``eval_freq`` timesteps, ``eval_matches`` matches from each side against
    ``eval_opponent`` (the scripted team by default) on validation seeds; the goal difference is
    the learning curve;
-5. the checkpoint (per-robot policy, ``kind: team``), its metadata and the curve, as for every run.
+5. the checkpoint (per-robot policy, ``kind: team``), its metadata and the curve, as for every run;
+   as it goes, the resumable checkpoints of ``resume.py`` with the pool's snapshots beside them.
 
 The ``selfplay`` section of ``agents/configs/protocol.yml`` holds the knobs of steps 2 and 4 (see
 ``SelfPlayConfig``); the PPO hyper-parameters are the env's entry in ``ppo.yml`` (RL Zoo3 format).
@@ -32,11 +33,22 @@ import numpy as np
 from mavsoccer.agents.checkpoints import ObservationNormalizer
 from mavsoccer.agents.evaluate import VALIDATION_SEED_BASE, make_env
 from mavsoccer.agents.recipe import (
+    ProgressBar,
     TrainConfig,
     TrainResult,
-    learn_and_save,
+    command_line,
     make_model,
     observation_normalizer,
+    rounded_timesteps,
+    save_run,
+)
+from mavsoccer.agents.resume import (
+    DEFAULT_CHECKPOINT_EVERY,
+    RESUME_DIR,
+    ResumeCallback,
+    restore_model,
+    stage_meta,
+    stage_wall_time,
 )
 
 __all__ = ["FrozenPolicy", "OpponentPool", "SelfPlayConfig", "train_team"]
@@ -152,9 +164,61 @@ def _evaluate_against(model: Any, normalizer: ObservationNormalizer | None, oppo
     return float(np.mean(diffs))
 
 
+def _pool_state(pool: OpponentPool, folder: Path) -> dict[str, Any]:
+    """The pool as ``state.json`` records it: each snapshot's weights are in their own file,
+    named by its label, written once and never overwritten (a kill while saving leaves the
+    previous state's files intact)."""
+    import torch
+
+    snapshots = []
+    for snap in pool.snapshots:
+        name = "pool_" + snap.label.replace("@", "_") + ".pth"
+        if not (folder / name).is_file():
+            tmp = folder / (name + ".tmp")
+            torch.save(snap.policy.state_dict(), tmp)
+            tmp.replace(folder / name)
+        snapshots.append({"label": snap.label, "file": name,
+                          "deterministic": snap.deterministic,
+                          "normalizer": snap.normalizer.to_json() if snap.normalizer else None})
+    return {"snapshots": snapshots, "served": dict(pool.served), "timesteps": pool.timesteps}
+
+
+def _restore_pool(pool: OpponentPool, policy: Any, folder: Path, state: dict[str, Any]) -> None:
+    """Snapshots (weights loaded with ``weights_only=True``), counts and clock of a saved pool;
+    ``policy`` is a policy of the same architecture to copy."""
+    import torch
+
+    pool.snapshots = []
+    for snap in state["snapshots"]:
+        frozen = copy.deepcopy(policy)
+        frozen.load_state_dict(torch.load(folder / snap["file"], weights_only=True))
+        frozen.set_training_mode(False)
+        normalizer = snap.get("normalizer")
+        pool.add(FrozenPolicy(frozen, ObservationNormalizer.from_json(normalizer)
+                              if normalizer else None, bool(snap["deterministic"]),
+                              snap["label"]))
+    pool.served = {k: int(v) for k, v in state["served"].items()}
+    pool.timesteps = int(state["timesteps"])
+
+
+def _drop_stale_snapshots(folder: Path, pool_state: dict[str, Any]) -> None:
+    keep = {snap["file"] for snap in pool_state["snapshots"]}
+    for path in folder.glob("pool_*.pth"):
+        if path.name not in keep:
+            path.unlink()
+
+
 def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs"),
-               progress: bool = True) -> TrainResult:
-    """Self-play PPO for the 5v5 team: ``mavsoccer train OmniSoccer5v5-v0 --algo ppo``."""
+               progress: bool = True, run_dir: Path | None = None,
+               state: dict[str, Any] | None = None,
+               checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
+               stop_after: int | None = None) -> TrainResult:
+    """Self-play PPO for the 5v5 team: ``mavsoccer train OmniSoccer5v5-v0 --algo ppo``.
+
+    ``state`` (``resume.load_state``) continues the run in ``run_dir`` from its checkpoint:
+    weights, optimizer, VecNormalize, timestep count, the opponent pool with its snapshots, the
+    snapshot and evaluation clocks and the learning curve so far.
+    """
     import torch
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.vec_env import VecNormalize
@@ -165,7 +229,8 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
         raise ValueError(f"self-play is set up for ppo, got {config.algo!r}")
     sp = SelfPlayConfig.from_dict(config.selfplay)
     torch.set_num_threads(1)
-    run_dir = Path(runs_dir) / config.env_id.split("/")[-1] / config.algo / str(seed)
+    if run_dir is None:
+        run_dir = Path(runs_dir) / config.env_id.split("/")[-1] / config.algo / str(seed)
     run_dir.mkdir(parents=True, exist_ok=True)
 
     env_kwargs = dict(config.env_kwargs)
@@ -215,10 +280,44 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
                 self.next_eval += config.eval_freq
             return True
 
+    selfplay_cb = SelfPlayCallback()
+    folder = run_dir / RESUME_DIR
+    if state is not None:
+        restore_model(model, run_dir, state)
+        _restore_pool(pool, model.policy, folder, state["pool"])
+        clocks = state["selfplay"]
+        selfplay_cb.next_snapshot = int(clocks["next_snapshot"])
+        selfplay_cb.next_eval = int(clocks["next_eval"])
+        curve.extend((int(t), float(d)) for t, d in clocks["learning_curve"])
+
+    saved_pool: dict[str, Any] = {}
+
+    def extra_save(target: Path) -> None:
+        saved_pool.update(_pool_state(pool, target))
+
+    def extra_state() -> dict[str, Any]:
+        return {"pool": dict(saved_pool),
+                "selfplay": {"next_snapshot": selfplay_cb.next_snapshot,
+                             "next_eval": selfplay_cb.next_eval,
+                             "learning_curve": [list(p) for p in curve]}}
+
+    saver = ResumeCallback(run_dir, config, seed, checkpoint_every, stop_after, state,
+                           command_line(config, seed), extra_state, extra_save)
+    callbacks = [selfplay_cb, saver]
+    remaining = config.n_timesteps - int(model.num_timesteps)
+    if progress:
+        callbacks.append(ProgressBar(rounded_timesteps(model, remaining),
+                                     f"self-play {config.env_id}"))
+    model.learn(total_timesteps=remaining, callback=callbacks,
+                tb_log_name=f"{config.algo}_{seed}", reset_num_timesteps=False)
+    finished = not saver.stopping
+    if finished:
+        saver.save(finished=True)
+    _drop_stale_snapshots(folder, saved_pool)
     extra = {"kind": "team", "robots": venv.robots, "opponents_served": pool.served,
-             "learning_curve": curve}  # filled during learning, written after it
-    result = learn_and_save(model, config, seed, run_dir, [SelfPlayCallback()], progress,
-                            f"self-play {config.env_id}", extra_meta=extra)
+             "learning_curve": curve, **stage_meta(saver, finished)}
+    result = save_run(model, config, seed, run_dir, stage_wall_time(saver), extra_meta=extra,
+                      timesteps=saver.saved_timesteps)
     _plot_curve(curve, run_dir / "learning_curve.png", sp)
     train_env.close()
     return result

@@ -26,24 +26,37 @@ single-agent run: ``selfplay.train_team`` trains it with the same config and the
 from __future__ import annotations
 
 import argparse
-import time
 from collections.abc import Callable
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
-from mavsoccer.agents.evaluate import VALIDATION_SEED_BASE
+import numpy as np
+
+from mavsoccer.agents.evaluate import VALIDATION_SEED_BASE, resolve_env_id
 from mavsoccer.agents.recipe import (
     CONFIG_DIR,
     ZOO_ALGOS,
     ProgressBar,
     TrainConfig,
     TrainResult,
+    command_line,
     learning_curve,
     load_train_config,
     rounded_timesteps,
     save_run,
+    write_config_record,
     zoo_config_path,
+)
+from mavsoccer.agents.resume import (
+    DEFAULT_CHECKPOINT_EVERY,
+    RESUME_DIR,
+    ResumeCallback,
+    load_state,
+    restore_model,
+    stage_meta,
+    stage_wall_time,
 )
 
 __all__ = ["CONFIG_DIR", "VEC_ENV_FACTORIES", "TrainConfig", "TrainResult", "load_train_config",
@@ -78,13 +91,28 @@ def plot_learning_curve(evaluations: Path, out: Path, title: str) -> Path | None
 
 
 def _experiment(config: TrainConfig, seed: int, run_dir: Path, config_path: Path) -> Any:
-    """RL Zoo3's ExperimentManager for ``config``, with the protocol's seeds and our layout."""
+    """RL Zoo3's ExperimentManager for ``config``, with the protocol's seeds and our layout
+    (and, for a hybrid, ``ResidualWrapper`` around every env, as the zoo's ``env_wrapper``)."""
     from rl_zoo3.exp_manager import ExperimentManager
+
+    wrapper = None
+    if config.hybrid:
+        from mavsoccer.agents.hybrids import ResidualWrapper
+
+        # The validation env pays the same shaping: it is the hybrid's training objective, and
+        # the shaping pays for what the leaderboard scores (see hybrids.py).
+        wrapper = partial(ResidualWrapper, name=config.hybrid)
 
     class ProtocolExperiment(ExperimentManager):
         def create_envs(self, n_envs: int, eval_env: bool = False, no_log: bool = False):
             factory = VEC_ENV_FACTORIES.get(config.env_id)
+            if wrapper is not None:
+                self.env_wrapper = wrapper
             if factory is not None and not eval_env:
+                if wrapper is not None:
+                    raise ValueError(f"{config.env_id} has its own training VecEnv "
+                                     f"(train.VEC_ENV_FACTORIES); hybrid {config.hybrid!r} "
+                                     "needs the zoo's make_vec_env to wrap each env")
                 return self._maybe_normalize(factory(n_envs, seed * 1000, self.env_kwargs),
                                              eval_env)
             zoo_seed = self.seed
@@ -112,37 +140,127 @@ def _experiment(config: TrainConfig, seed: int, run_dir: Path, config_path: Path
     return experiment
 
 
-def train(env_id: str, algo: str, config_path: Path | str | None = None,
-          timesteps: int | None = None, seed: int = 0, runs_dir: Path | str = "runs",
-          progress: bool = True, protocol_path: Path | str | None = None) -> TrainResult:
-    """Train ``algo`` on ``env_id`` (``config_path``: a zoo file instead of the shipped one,
-    ``protocol_path``: our keys instead of ``protocol.yml``); returns where the run went."""
-    import torch
+def _restore_evaluations(experiment: Any, run_dir: Path) -> None:
+    """A resumed run's EvalCallback continues the first stages' curve and best score (it would
+    otherwise overwrite ``evaluations.npz`` and ``best_model.zip`` with its own)."""
+    from stable_baselines3.common.callbacks import EvalCallback
 
+    path = run_dir / "evaluations.npz"
+    if not path.is_file():
+        return
+    data = np.load(path)
+    for callback in experiment.callbacks:
+        if isinstance(callback, EvalCallback):
+            callback.evaluations_timesteps = [int(t) for t in data["timesteps"]]
+            callback.evaluations_results = [list(r) for r in data["results"]]
+            callback.evaluations_length = [list(r) for r in data["ep_lengths"]]
+            if len(data["results"]):
+                callback.best_mean_reward = float(np.max(np.mean(data["results"], axis=1)))
+
+
+def resolve_run(env_id: str, algo: str, config_path: Path | str | None, timesteps: int | None,
+                seed: int, runs_dir: Path | str, protocol_path: Path | str | None,
+                resume: Path | str | None, hybrid: str | None
+                ) -> tuple[TrainConfig, int, Path, dict[str, Any] | None]:
+    """(config, seed, run folder, checkpoint state or None) of a new or a resumed run; every
+    inconsistency is refused here, before any env is built."""
+    if resume is not None:
+        state = load_state(resume)
+        config = state["config"]
+        given = (resolve_env_id(env_id), algo, hybrid or "")
+        if given != (config.env_id, config.algo, config.hybrid):
+            raise ValueError(f"{resume} is a run of {config.env_id} --algo {config.algo}"
+                             + (f" --hybrid {config.hybrid}" if config.hybrid else "")
+                             + f", not {given[0]} --algo {algo}"
+                             + (f" --hybrid {hybrid}" if hybrid else ""))
+        if timesteps is not None and int(timesteps) != config.n_timesteps:
+            raise ValueError(f"--timesteps cannot change a resumed run's budget "
+                             f"({config.n_timesteps}): its schedules are fractions of it")
+        if config_path is not None or protocol_path is not None:
+            raise ValueError("a resumed run keeps its recorded config: no --config/--protocol")
+        if state["timesteps"] >= config.n_timesteps:
+            raise ValueError(f"{resume} already ran its budget of {config.n_timesteps} steps")
+        return config, int(state["seed"]), Path(resume), state
     config = load_train_config(env_id, algo, config_path, protocol_path)
     if timesteps is not None:
         if timesteps < 1:
             raise ValueError(f"timesteps must be >= 1, got {timesteps}")
         config = replace(config, n_timesteps=int(timesteps))
+    folder = config.algo
+    if hybrid:
+        from mavsoccer.agents.hybrids import HYBRIDS
+
+        if hybrid not in HYBRIDS:
+            raise ValueError(f"unknown hybrid {hybrid!r}; known: {', '.join(sorted(HYBRIDS))}")
+        if HYBRIDS[hybrid].env_id != config.env_id:
+            raise ValueError(f"hybrid {hybrid!r} plays {HYBRIDS[hybrid].env_id}, not "
+                             f"{config.env_id}")
+        if config.selfplay:
+            raise ValueError("hybrids train single-env runs, not the self-play team")
+        config = replace(config, hybrid=hybrid)
+        folder = f"{config.algo}-{hybrid}"
+    run_dir = Path(runs_dir) / config.env_id.split("/")[-1] / folder / str(seed)
+    return config, seed, run_dir, None
+
+
+def train(env_id: str, algo: str, config_path: Path | str | None = None,
+          timesteps: int | None = None, seed: int = 0, runs_dir: Path | str = "runs",
+          progress: bool = True, protocol_path: Path | str | None = None,
+          resume: Path | str | None = None, hybrid: str | None = None,
+          checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
+          stop_after: int | None = None) -> TrainResult:
+    """Train ``algo`` on ``env_id`` (``config_path``: a zoo file instead of the shipped one,
+    ``protocol_path``: our keys instead of ``protocol.yml``); returns where the run went.
+
+    ``hybrid`` names a ``hybrids.HYBRIDS`` spec: the policy learns a residual on its baseline.
+    The run checkpoints every ``checkpoint_every`` timesteps (``resume.py``); ``stop_after``
+    ends this stage after that many timesteps; ``resume`` continues the run in that folder from
+    its last checkpoint, with its recorded config and seed.
+    """
+    import torch
+
+    config, seed, run_dir, state = resolve_run(env_id, algo, config_path, timesteps, seed,
+                                               runs_dir, protocol_path, resume, hybrid)
     if config.selfplay:
         from mavsoccer.agents.selfplay import train_team
 
-        return train_team(config, seed=seed, runs_dir=Path(runs_dir), progress=progress)
+        return train_team(config, seed=seed, runs_dir=Path(runs_dir), progress=progress,
+                          run_dir=run_dir, state=state, checkpoint_every=checkpoint_every,
+                          stop_after=stop_after)
 
     torch.set_num_threads(1)  # small MLPs: threads cost more than they give (SB3 migration guide)
-    run_dir = Path(runs_dir) / config.env_id.split("/")[-1] / config.algo / str(seed)
     run_dir.mkdir(parents=True, exist_ok=True)
-    source = Path(config_path) if config_path is not None else zoo_config_path(config.algo)
+    if state is not None or config.hybrid:
+        # The run's own record is the zoo file it continues from (resumed) or trains on.
+        (run_dir / RESUME_DIR).mkdir(exist_ok=True)
+        source = write_config_record(config, run_dir / RESUME_DIR / "config.yml")
+    else:
+        source = Path(config_path) if config_path is not None else zoo_config_path(config.algo)
     experiment = _experiment(config, seed, run_dir, source)
     model, _ = experiment.setup_experiment()
+    if state is not None:
+        restore_model(model, run_dir, state)
+        _restore_evaluations(experiment, run_dir)
+    saver = ResumeCallback(run_dir, config, seed, checkpoint_every, stop_after, state,
+                           command_line(config, seed))
+    callbacks = [*experiment.callbacks, saver]
+    remaining = config.n_timesteps - int(model.num_timesteps)
     if progress:
-        experiment.callbacks.append(ProgressBar(rounded_timesteps(model, config.n_timesteps),
-                                                f"{config.algo} {config.env_id}"))
-    start = time.perf_counter()
-    experiment.learn(model)  # closes the training envs when done
-    wall_time = time.perf_counter() - start
+        callbacks.append(ProgressBar(rounded_timesteps(model, remaining),
+                                     f"{config.algo} {config.env_id}"))
+    try:
+        # reset_num_timesteps=False: SB3's progress, hence every schedule, counts from the
+        # checkpoint's timesteps towards the run's whole budget.
+        model.learn(remaining, callback=callbacks, reset_num_timesteps=False)
+    finally:
+        model.env.close()
+    finished = not saver.stopping
+    if finished:
+        saver.save(finished=True)
     experiment.save_trained_model(model)
-    result = save_run(model, config, seed, run_dir, wall_time)
+    result = save_run(model, config, seed, run_dir, stage_wall_time(saver),
+                      extra_meta=stage_meta(saver, finished), timesteps=saver.saved_timesteps)
     plot_learning_curve(run_dir / "evaluations.npz", run_dir / "learning_curve.png",
-                        f"{config.algo.upper()} on {config.env_id}")
+                        f"{config.algo.upper()} on {config.env_id}"
+                        + (f" ({config.hybrid})" if config.hybrid else ""))
     return result
