@@ -34,10 +34,10 @@ def resolve_agent(name: str, env_id: str | None = None) -> Callable[[Any], Any]:
     path = zoo[name].checkpoint if name in zoo else Path(name)
     if name in zoo or path.suffix == ".zip" or path.exists():
         from mavsoccer.agents.checkpoints import load_checkpoint
-        from mavsoccer.agents.policy_agent import PolicyAgent
+        from mavsoccer.agents.policy_agent import checkpoint_agent
 
         checkpoint = load_checkpoint(path)  # refuses a non-checkpoint before any episode runs
-        return lambda env: PolicyAgent(env, checkpoint)
+        return lambda env: checkpoint_agent(env, checkpoint)
     known = ", ".join(sorted(AGENTS) + sorted(zoo))
     raise ValueError(f"unknown agent {name!r}; known agents: {known}, or a checkpoint path")
 
@@ -129,15 +129,18 @@ def _checkpoint_entries(paths: Sequence[str]) -> list[Any]:
     """The zoo's entries plus user checkpoints given by path, as leaderboard entries."""
     from mavsoccer.agents.checkpoints import read_checkpoint_meta
     from mavsoccer.agents.leaderboard import Entry
-    from mavsoccer.agents.zoo import zoo_entries
+    from mavsoccer.agents.zoo import checkpoint_provenance, zoo_entries
 
-    entries = [Entry(z.name, "checkpoint", str(z.checkpoint), z.env_id, z.env_kwargs)
+    entries = [Entry(z.name, "checkpoint", str(z.checkpoint), z.env_id, z.env_kwargs,
+                     origin=z.provenance.kind, built_on=z.provenance.built_on)
                for z in zoo_entries().values()]
     for raw in paths:
         meta = read_checkpoint_meta(Path(raw))  # refuses a non-checkpoint with a clear error
         name = f"{meta['algo']}-{meta['env_id'].split('/')[-1]}-seed{meta.get('seed')} (user)"
+        made = checkpoint_provenance(meta)
         entries.append(Entry(name, "checkpoint", raw, meta["env_id"],
-                             dict(meta.get("env_kwargs") or {})))
+                             dict(meta.get("env_kwargs") or {}), origin=made.kind,
+                             built_on=made.built_on))
     return entries
 
 

@@ -94,22 +94,27 @@ class Entry:
     source: str  # the agent name or the checkpoint path
     env_id: str | None = None  # a checkpoint's training env
     env_kwargs: dict[str, Any] = field(default_factory=dict)  # ... and its kwargs
+    origin: str = "hand-built"  # hand-built / learned / hybrid (agents/zoo.py Provenance)
+    built_on: str = ""  # e.g. "ppo", "ppo residual on guidance"
 
     def factory(self):
         if self.kind == "baseline":
             from mavsoccer.baselines import make_agent
 
             return lambda env: make_agent(self.source, env)
-        from mavsoccer.agents.policy_agent import PolicyAgent
+        from mavsoccer.agents.policy_agent import checkpoint_agent
 
-        return lambda env: PolicyAgent(env, self.source)
+        return lambda env: checkpoint_agent(env, self.source)
 
 
 def entries_for_task(task: TaskSpec, checkpoints: Sequence[Entry]) -> tuple[list[Entry], list[str]]:
     """The registered agents for the task plus the checkpoints trained on it; and skip notes."""
     from mavsoccer.baselines import agents_for_env
 
-    entries = [Entry(name, "baseline", name) for name in agents_for_env(task.env_id)]
+    from mavsoccer.baselines import AGENTS
+
+    entries = [Entry(name, "baseline", name, origin=AGENTS[name].kind)
+               for name in agents_for_env(task.env_id)]
     notes = []
     for entry in checkpoints:
         if entry.env_id != task.env_id:
@@ -127,13 +132,15 @@ def _evaluate_job(job: tuple[TaskSpec, Entry, int]) -> dict[str, Any]:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     result = evaluate_agent(task.env_id, entry.factory(), entry.name, episodes,
                             HELD_OUT_SEED_BASE, task.env_kwargs, progress=False)
-    return {"task": task.env_id, "entry": entry.name, "kind": entry.kind, **result}
+    return {"task": task.env_id, "entry": entry.name, "kind": entry.kind,
+            "origin": entry.origin, "built_on": entry.built_on, **result}
 
 
 def summarise_task(task: TaskSpec, results: list[dict[str, Any]]) -> list[dict[str, Any]]:
     rows = []
     for result in results:
-        row = {"entry": result["entry"], "kind": result["kind"], "metrics": {}}
+        row = {"entry": result["entry"], "kind": result["kind"], "metrics": {},
+               "origin": result.get("origin", ""), "built_on": result.get("built_on", "")}
         for metric in task.metrics:
             episodes = [ep for ep in result["episodes"]
                         if metric.given is None or ep.get(metric.given) == 1]

@@ -1,4 +1,10 @@
-"""A trained checkpoint as a leaderboard agent (the same ``reset``/``act`` as the baselines)."""
+"""A trained checkpoint as a leaderboard agent (the same ``reset``/``act`` as the baselines).
+
+``checkpoint_agent`` is what plays a checkpoint: a ``PolicyAgent``, or for a hybrid's checkpoint
+(its metadata names a ``hybrids.HYBRIDS`` spec) the ``ResidualAgent`` around the spec's baseline
+whose residual is the checkpoint's policy (normaliser included) on the observation it was
+trained on, ``ResidualWrapper(env, shaping=False)``'s.
+"""
 
 from __future__ import annotations
 
@@ -10,7 +16,7 @@ import numpy as np
 
 from mavsoccer.agents.checkpoints import Checkpoint, load_checkpoint
 
-__all__ = ["PolicyAgent"]
+__all__ = ["HybridPolicyAgent", "PolicyAgent", "checkpoint_agent"]
 
 
 class PolicyAgent:
@@ -34,8 +40,12 @@ class PolicyAgent:
         env_act = env.action_space.shape
         if len(obs_shape) != 1 or len(env_obs) != 1 or len(env_act) != 1:
             raise ValueError("PolicyAgent supports flat Box observations and actions only")
+        hybrid = self.checkpoint.meta.get("hybrid")
         if env_obs == obs_shape and env_act == act_shape:
             self.robots = 0  # plays the env as trained
+        elif hybrid:
+            raise ValueError(f"checkpoint {self.checkpoint.path} is the residual of hybrid "
+                             f"{hybrid!r}: play it with policy_agent.checkpoint_agent")
         elif env_obs[0] % obs_shape[0] == 0 and (
             env_act[0] == env_obs[0] // obs_shape[0] * act_shape[0]
         ):
@@ -67,3 +77,43 @@ class PolicyAgent:
         else:
             action, _ = policy.predict(batch, deterministic=self.deterministic)
         return np.asarray(action, dtype=np.float32).reshape(-1)
+
+
+class _Spaces:
+    """What ``PolicyAgent`` reads of an env: its spaces (here the residual policy's)."""
+
+    def __init__(self, observation_space: gym.Space, action_space: gym.Space) -> None:
+        self.observation_space = observation_space
+        self.action_space = action_space
+
+
+class HybridPolicyAgent:
+    """A hybrid checkpoint as a leaderboard player: ``ResidualAgent`` on the spec's baseline,
+    the checkpoint's deterministic policy as the residual."""
+
+    def __init__(self, env: gym.Env, checkpoint: Checkpoint) -> None:
+        from mavsoccer.agents.hybrids import ResidualAgent
+
+        self.name = str(checkpoint.meta["hybrid"])
+        self.residual = ResidualAgent(env, self.name, self._residual)
+        core = self.residual.core
+        self.policy = PolicyAgent(_Spaces(core.observation_space, core.action_space), checkpoint)
+
+    def _residual(self, observation: np.ndarray) -> np.ndarray:
+        return self.policy.act(observation, {})
+
+    def reset(self, seed: int | None = None) -> None:
+        self.residual.reset(seed=seed)
+        self.policy.reset(seed=seed)
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        return self.residual.act(observation, info)
+
+
+def checkpoint_agent(env: gym.Env, checkpoint: Checkpoint | Path | str) -> Any:
+    """The player of ``checkpoint`` on ``env``: its policy, or its hybrid around the baseline."""
+    if not isinstance(checkpoint, Checkpoint):
+        checkpoint = load_checkpoint(checkpoint)
+    if checkpoint.meta.get("hybrid"):
+        return HybridPolicyAgent(env, checkpoint)
+    return PolicyAgent(env, checkpoint)

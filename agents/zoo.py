@@ -3,7 +3,12 @@
 Each entry folder holds ``model.zip`` (a safe checkpoint, see ``checkpoints.py``), ``meta.json``
 (env id and kwargs, algorithm, command, seed, wall time, timesteps), ``config.yaml`` (the exact
 hyper-parameters) and ``learning_curve.png``. An entry is named by its folder, e.g.
-``ppo-MAVWaypoint``, and plays the env it was trained on.
+``ppo-MAVWaypoint``, and plays the env it was trained on; a hybrid's (``meta.json`` ``hybrid``:
+a ``hybrids.HYBRIDS`` name) plays as the residual on its baseline
+(``policy_agent.checkpoint_agent``).
+
+Every leaderboard entry has a ``Provenance``: hand-built (a registered baseline), learned (an
+algorithm alone) or hybrid (an algorithm's residual on a baseline), and what it is built on.
 """
 
 from __future__ import annotations
@@ -14,9 +19,50 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = ["ZOO_DIR", "ZooEntry", "install_run", "zoo_entries"]
+__all__ = ["KINDS", "ZOO_DIR", "Provenance", "ZooEntry", "agent_provenance",
+           "checkpoint_provenance", "install_run", "zoo_entries"]
 
 ZOO_DIR = Path(__file__).resolve().parent / "zoo"
+KINDS = ("hand-built", "learned", "hybrid")
+
+
+@dataclass(frozen=True)
+class Provenance:
+    """How an entry was made: ``kind`` (one of ``KINDS``) and what it is built on (empty for a
+    hand-built method; the algorithm for a learned one; algorithm and baseline for a hybrid)."""
+
+    kind: str
+    built_on: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
+
+    @property
+    def label(self) -> str:
+        """``hand-built``, ``learned (ppo)``, ``hybrid (ppo residual on guidance)``."""
+        return f"{self.kind} ({self.built_on})" if self.built_on else self.kind
+
+
+def checkpoint_provenance(meta: dict[str, Any]) -> Provenance:
+    """A checkpoint's or a run's provenance from its metadata (``meta.json`` or the
+    checkpoint's own)."""
+    algo = meta.get("algo") or (meta.get("config") or {}).get("algo", "?")
+    if meta.get("kind") == "team":
+        algo = f"{algo} self-play"
+    if meta.get("hybrid"):
+        from mavsoccer.agents.hybrids import HYBRIDS
+
+        base = meta.get("base") or HYBRIDS[meta["hybrid"]].base
+        return Provenance("hybrid", f"{algo} residual on {base}")
+    return Provenance("learned", algo)
+
+
+def agent_provenance(name: str) -> Provenance:
+    """A registered agent's provenance (the baselines registry's ``kind``)."""
+    from mavsoccer.baselines import AGENTS
+
+    return Provenance(AGENTS[name].kind)
 
 
 @dataclass(frozen=True)
@@ -42,9 +88,15 @@ class ZooEntry:
         """``"single"`` for a one-env agent, ``"team"`` for a 5v5 team policy."""
         return self.meta.get("kind", "single")
 
+    @property
+    def provenance(self) -> Provenance:
+        """Learned or hybrid, and on what (see ``Provenance``)."""
+        return checkpoint_provenance(self.meta)
 
-def zoo_entries(zoo_dir: Path = ZOO_DIR) -> dict[str, ZooEntry]:
-    """Every complete entry in the zoo, by name."""
+
+def zoo_entries(zoo_dir: Path | None = None) -> dict[str, ZooEntry]:
+    """Every complete entry in the zoo (default ``ZOO_DIR``), by name."""
+    zoo_dir = ZOO_DIR if zoo_dir is None else Path(zoo_dir)
     entries = {}
     if not zoo_dir.is_dir():
         return entries
@@ -55,8 +107,9 @@ def zoo_entries(zoo_dir: Path = ZOO_DIR) -> dict[str, ZooEntry]:
     return entries
 
 
-def install_run(run_dir: Path, name: str, zoo_dir: Path = ZOO_DIR) -> ZooEntry:
+def install_run(run_dir: Path, name: str, zoo_dir: Path | None = None) -> ZooEntry:
     """Copy a finished training run into the zoo under ``name`` (what gets committed)."""
+    zoo_dir = ZOO_DIR if zoo_dir is None else Path(zoo_dir)
     run_dir = Path(run_dir)
     target = zoo_dir / name
     target.mkdir(parents=True, exist_ok=True)

@@ -32,6 +32,7 @@ class AgentSpec:
     entry_point: str
     env_ids: tuple[str, ...]
     description: str
+    kind: str = "hand-built"  # the leaderboard's entry kind (agents/zoo.py Provenance)
 
 
 _SPECS = (
