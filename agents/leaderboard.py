@@ -109,9 +109,7 @@ class Entry:
 
 def entries_for_task(task: TaskSpec, checkpoints: Sequence[Entry]) -> tuple[list[Entry], list[str]]:
     """The registered agents for the task plus the checkpoints trained on it; and skip notes."""
-    from mavsoccer.baselines import agents_for_env
-
-    from mavsoccer.baselines import AGENTS
+    from mavsoccer.baselines import AGENTS, agents_for_env
 
     entries = [Entry(name, "baseline", name, origin=AGENTS[name].kind)
                for name in agents_for_env(task.env_id)]

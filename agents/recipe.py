@@ -340,12 +340,16 @@ def command_line(config: TrainConfig, seed: int) -> str:
             f"{config.n_timesteps}" + (f" --hybrid {config.hybrid}" if config.hybrid else ""))
 
 
-def write_config_record(config: TrainConfig, out: Path) -> Path:
+def write_config_record(config: TrainConfig, out: Path, record: dict[str, Any] | None = None
+                        ) -> Path:
     """The run's ``config.yaml``: its entry in RL Zoo3's format (``{env id: entry}``), loadable
-    with ``--conf-file``, and our protocol keys as a comment header."""
+    with ``--conf-file``, and our protocol keys (and ``record``: budget, wall time, stages) as
+    a comment header."""
     ours = {k: getattr(config, k) for k in (*_PROTOCOL_KEYS, "hybrid") if getattr(config, k)}
     header = (f"# RL Zoo3 {ZOO_ALGOS[config.algo]}.yml entry of this run (from "
               f"{config.config_file or 'a config'}); protocol.yml keys: {json.dumps(ours)}\n")
+    if record:
+        header += f"# run: {json.dumps(record)}\n"
     out.write_text(header + yaml.safe_dump({config.env_id: config.zoo_entry()}, sort_keys=False))
     return out
 
@@ -366,7 +370,12 @@ def save_run(model: Any, config: TrainConfig, seed: int, run_dir: Path, wall_tim
                                  config.policy_kwargs, observation_normalizer(model.get_env()),
                                  meta)
     (run_dir / "meta.json").write_text(json.dumps(meta, indent=2))
-    write_config_record(config, run_dir / "config.yaml")
+    stages = meta.get("stages") or []
+    write_config_record(config, run_dir / "config.yaml", {
+        "budget_timesteps": config.n_timesteps, "timesteps": timesteps,
+        "wall_time_s": meta["wall_time_s"], "stages": len(stages) or 1,
+        "wall_time_per_stage_s": [s["wall_time_s"] for s in stages] or [meta["wall_time_s"]],
+        "command": meta["command"]})
     return TrainResult(run_dir, checkpoint, wall_time_s, timesteps)
 
 

@@ -101,8 +101,10 @@ class TeamVecEnv(VecEnv):
             env = self._env(game)
             team_action = np.clip(self._actions[rows], -1.0, 1.0).reshape(-1)
             observation, reward, terminated, truncated, info = env.step(team_action)
-            rewards[rows] = reward
-            self.episode_returns[rows] += reward
+            # Each robot its own reward (the team's, plus its per-robot terms where configured).
+            own = info.get("robot_rewards", reward)
+            rewards[rows] = own
+            self.episode_returns[rows] += own
             self.episode_lengths[rows] += 1
             if terminated or truncated:
                 last = observation.reshape(self.robots, self.obs_dim)

@@ -50,6 +50,7 @@ from mavsoccer.envs.soccer.referee import (
     RefereeConfig,
     kickoff_poses,
 )
+from mavsoccer.envs.soccer.rewards import RobotRewardTerms
 
 __all__ = ["RewardConfig", "SoccerParallelEnv", "validate_actions"]
 
@@ -64,16 +65,26 @@ class RewardConfig:
     ``ball_approach``: weight x the decrease of the team's nearest true robot-to-ball distance
     this frame, in field half-lengths (not zero-sum).
     ``energy``: -weight x the team's mean |true wheel speed| / max wheel speed (not zero-sum).
+
+    Per-robot terms (each robot its own; ``rewards.py`` says exactly what each pays; not
+    zero-sum): ``own_approach`` (its own approach to the ball), ``ball_credit`` (the ball's
+    progress towards the opponent goal while the robot is its last toucher), ``spacing``
+    (-weight per frame when a team-mate is nearer than ``spacing_m``).
     """
 
     goal: float = 1.0
     ball_progress: float = 0.0
     ball_approach: float = 0.0
     energy: float = 0.0
+    own_approach: float = 0.0
+    ball_credit: float = 0.0
+    spacing: float = 0.0
+    spacing_m: float = 0.5  # a design choice, not a source's: about 3 robot diameters
 
     @property
     def zero_sum(self) -> bool:
-        return self.ball_approach == 0.0 and self.energy == 0.0
+        return (self.ball_approach == 0.0 and self.energy == 0.0
+                and not RobotRewardTerms.wanted(self))
 
 
 def validate_actions(
@@ -175,6 +186,8 @@ class SoccerParallelEnv(ParallelEnv):
         self.agents: list[str] = []
         self.scales = ObservationScales.from_configs(self.config.field, self.config.robot)
         self.game = SoccerGame(self.config)
+        self._robot_terms = (RobotRewardTerms(self.reward_config, m, self.config.field.length / 2)
+                             if RobotRewardTerms.wanted(self.reward_config) else None)
         self.builder = SoccerObservation(m, self.config.history_frames, self.scales)
         self.observation_layout = self.builder.layout
         self.latency_frames = self.config.latency_frames
@@ -221,6 +234,8 @@ class SoccerParallelEnv(ParallelEnv):
         truth = self.game.world
         self._prev_ball_x = float(truth.ball_position[0])
         self._prev_near = self._nearest_to_ball()
+        if self._robot_terms is not None:
+            self._robot_terms.reset(truth)
         observations = self._observe()
         infos = self._infos()
         if self.render_mode == "human":
@@ -246,6 +261,10 @@ class SoccerParallelEnv(ParallelEnv):
         names = self.agents
         rb, ry = float(team_reward[0]), float(team_reward[1])
         rewards = {name: (rb if i < m else ry) for i, name in enumerate(names)}
+        if self._robot_terms is not None:
+            own = self._robot_terms.step(game.world, moved_by_referee=event != 0)
+            for name in names:
+                rewards[name] += float(own[self._index[name]])
         terminations = dict.fromkeys(names, terminated)
         truncations = dict.fromkeys(names, truncated)
         if terminated or truncated:

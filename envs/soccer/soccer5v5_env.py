@@ -37,7 +37,9 @@ class OmniSoccer5v5Env(gym.Env):
 
     ### Reward
     The team reward of ``parallel.py``: +1 per goal scored, -1 per goal conceded, plus the
-    optional shaping of ``reward`` (``RewardConfig``, off by default).
+    optional shaping of ``reward`` (``RewardConfig``, off by default). With per-robot terms
+    (``rewards.py``) the returned reward is the first robot's; ``info["robot_rewards"]`` has
+    every robot's, in index order (what ``agents/team_vec_env.py`` trains each robot on).
 
     ### Starting state
     Kick-off formation, the kicking team from the seed, positions jittered.
@@ -196,6 +198,7 @@ class OmniSoccer5v5Env(gym.Env):
             self._goals[1] += 1
         self._opp_obs = self._split(observations, self.opp_agents)
         info = self._info(infos)
+        info["robot_rewards"] = np.array([rewards[n] for n in self.own_agents], np.float32)
         terminated, truncated = bool(terminations[me]), bool(truncations[me])
         if terminated or truncated:
             self._last_metrics = self._compute_metrics()
