@@ -115,6 +115,14 @@ def restore_model(model: Any, run_dir: Path, state: dict[str, Any]) -> None:
         model.load_replay_buffer(str(replay))
 
 
+def _learning_rate(model: Any) -> float:
+    """The rate the optimizer last used (on-policy: the policy's; SAC/TD3: the actor's)."""
+    optimizer = getattr(model.policy, "optimizer", None)
+    if optimizer is None:
+        optimizer = model.actor.optimizer
+    return float(optimizer.param_groups[0]["lr"])
+
+
 class ResumeCallback:
     """An SB3 callback that checkpoints every ``every`` timesteps (and at the end) and stops the
     stage once it has run ``stop_after`` timesteps (None: run to the budget).
@@ -172,7 +180,7 @@ class ResumeCallback:
                 self.folder.mkdir(parents=True, exist_ok=True)
                 model = self.model
                 self.saved_timesteps = int(model.num_timesteps)
-                lr = float(model.policy.optimizer.param_groups[0]["lr"])
+                lr = _learning_rate(model)
                 if not self.log or self.log[-1]["timesteps"] != self.saved_timesteps:
                     self.log.append({"timesteps": self.saved_timesteps, "learning_rate": lr})
                 tmp = self.folder / "model.tmp.zip"

@@ -282,7 +282,9 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
 
     selfplay_cb = SelfPlayCallback()
     folder = run_dir / RESUME_DIR
+    saved_pool: dict[str, Any] = {}  # the pool as the last state.json written names it
     if state is not None:
+        saved_pool.update(state["pool"])
         restore_model(model, run_dir, state)
         _restore_pool(pool, model.policy, folder, state["pool"])
         clocks = state["selfplay"]
@@ -290,10 +292,15 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
         selfplay_cb.next_eval = int(clocks["next_eval"])
         curve.extend((int(t), float(d)) for t, d in clocks["learning_curve"])
 
-    saved_pool: dict[str, Any] = {}
-
     def extra_save(target: Path) -> None:
-        saved_pool.update(_pool_state(pool, target))
+        # Snapshot files of neither the state on disk nor the one about to be written go;
+        # the rest stay until the next save (a kill in between finds what its state names).
+        fresh = _pool_state(pool, target)
+        if saved_pool:
+            _drop_stale_snapshots(target, {"snapshots": saved_pool["snapshots"]
+                                           + fresh["snapshots"]})
+        saved_pool.clear()
+        saved_pool.update(fresh)
 
     def extra_state() -> dict[str, Any]:
         return {"pool": dict(saved_pool),

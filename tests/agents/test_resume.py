@@ -161,3 +161,47 @@ def test_self_play_resumes_its_pool_clocks_and_curve(tmp_path):
     assert meta["learning_curve"][0] == curve1[0] and [t for t, _ in meta["learning_curve"]] \
         == [640, 1280]
     assert all(meta["opponents_served"][k] >= v for k, v in served1.items())
+
+
+def test_a_killed_run_resumes_from_its_last_checkpoint(mav_ppo, tmp_path):
+    """SIGKILL after the first checkpoints (no clean-up runs), then ``--resume``."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    zoo, protocol = mav_ppo
+    runs = tmp_path / "runs"
+    # A budget long enough that the kill lands mid-run; checkpoints every rollout.
+    big = zoo.parent / "big.yml"
+    entry = yaml.safe_load(zoo.read_text())
+    entry[MAV]["n_timesteps"] = 100 * ROLLOUT
+    big.write_text(yaml.safe_dump(entry))
+    command = [sys.executable, "-m", "mavsoccer.agents.cli", "train", MAV, "--algo", "ppo",
+               "--config", str(big), "--protocol", str(protocol), "--runs-dir", str(runs),
+               "--checkpoint-every", str(ROLLOUT), "--no-progress"]
+    run_dir = runs / "MAVWaypoint-v0" / "ppo" / "0"
+    state_path = run_dir / RESUME_DIR / "state.json"
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and process.poll() is None:
+            if state_path.is_file() and json.loads(state_path.read_text())["timesteps"] \
+                    >= 2 * ROLLOUT:
+                break
+            time.sleep(0.2)
+        assert process.poll() is None, process.stderr.read().decode()[-2000:]
+        os.kill(process.pid, signal.SIGKILL)
+    finally:
+        process.wait()
+    assert not (run_dir / "meta.json").exists()  # it never finished
+    killed_at = load_state(run_dir)["timesteps"]
+    assert killed_at >= 2 * ROLLOUT and killed_at % ROLLOUT == 0
+    result = train(MAV, "ppo", resume=run_dir, progress=False, checkpoint_every=ROLLOUT,
+                   stop_after=2 * ROLLOUT)
+    state = load_state(run_dir)
+    assert state["stages"][0]["to"] == killed_at and state["stages"][1]["from"] == killed_at
+    assert result.timesteps == state["timesteps"] == killed_at + 2 * ROLLOUT
+    assert state["log"][-1]["learning_rate"] == pytest.approx(
+        LR0 * (1 - state["timesteps"] / (100 * ROLLOUT)), abs=1e-12)
