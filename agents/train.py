@@ -18,6 +18,11 @@ schedules, the (Vec)envs, VecNormalize, the EvalCallback, TensorBoard logging an
 ``learn`` and saves. The 5v5 team (one policy shared by a team's robots, self-play) is not a
 single-agent run: ``selfplay.train_team`` trains it with the same config and the same saving.
 
+Runs checkpoint as they go and continue with ``--resume RUN_DIR`` (``resume.py``: weights,
+optimizer, VecNormalize statistics, timestep count, so that the schedules continue; the zoo's
+``--trained-agent`` would restart the count). ``--hybrid NAME`` trains a residual policy on a
+baseline through ``hybrids.ResidualWrapper``, given to the zoo as its ``env_wrapper``.
+
 ``VEC_ENV_FACTORIES`` lets an env bring its own training VecEnv (e.g. a batched one): a factory
 ``(n_envs, seed, env_kwargs) -> VecEnv`` registered under the env id replaces the zoo's
 ``make_vec_env`` for the training envs (the validation env stays a plain one).
