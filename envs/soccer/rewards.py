@@ -71,6 +71,8 @@ class RobotRewardTerms:
     """The per-robot terms of one match (state: last distances, ball x, kickers, owners)."""
 
     def __init__(self, config: Any, n_per_team: int, half_length: float) -> None:
+        if config.spacing and config.spacing_m <= 0:
+            raise ValueError(f"spacing_m must be > 0, got {config.spacing_m}")
         self.config = config
         self.m = int(n_per_team)
         self.half = float(half_length)

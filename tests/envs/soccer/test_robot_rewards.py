@@ -26,6 +26,8 @@ def test_pure_terms():
     np.testing.assert_allclose(spacing_terms(poses, 3, 0.5), [-0.5, -0.5, 0, 0, -0.2, -0.2])
     with pytest.raises(ValueError, match="spacing_m"):
         spacing_terms(poses, 3, 0.0)
+    with pytest.raises(ValueError, match="spacing_m"):  # refused when the env is built
+        SoccerParallelEnv(reward={"spacing": 1.0, "spacing_m": -1.0})
 
 
 def test_off_by_default_so_the_team_reward_is_unchanged():
