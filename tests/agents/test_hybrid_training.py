@@ -106,3 +106,6 @@ def test_baselines_are_hand_built_and_a_bad_kind_is_refused():
     assert zoo.checkpoint_provenance({"algo": "ppo", "kind": "team"}).built_on == "ppo self-play"
     with pytest.raises(ValueError, match="kind must be one of"):
         Provenance("magic")
+    shipped = {name: e.provenance.label for name, e in zoo.zoo_entries().items()}
+    assert shipped["ppo-team-OmniSoccer5v5"] == "learned (ppo self-play)"
+    assert shipped["sac-MAVWaypoint"] == "learned (sac)"
