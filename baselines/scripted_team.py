@@ -213,11 +213,6 @@ class ScriptedTeamAgent:
         self.frame_dt = float(game_config.frame_dt)
         self.command_delay_s = float(game_config.latency.command_delay_s)
         self.vision_frames = int(game_config.latency.vision_frames)
-        self.layout = dict(getattr(unwrapped, "observation_layout", None)
-                           or unwrapped.game_env.observation_layout)
-        self.obs_dim = int(self.layout["time"].stop)
-        scales = (getattr(unwrapped, "game_env", None) or unwrapped).scales
-        self.scales = scales
         self.predictor = make_pose_predictor(predictor, env, horizon=command_horizon(env),
                                              step_rule="midpoint")
         self._histories = [PoseHistory(length=32, n_commands=0) for _ in range(self.m)]
@@ -272,7 +267,7 @@ class ScriptedTeamAgent:
         others[own] = False
         opp = np.flatnonzero(others)
         vision = info["vision"]
-        robots, ages = np.asarray(vision["robots"], dtype=float), vision["robot_age"]
+        robots, ages = np.asarray(vision["robots"], dtype=float), vision["robot_age_frames"]
         vmax, dt, lead = self.robot.max_speed, self.frame_dt, self.command_delay_s
         now = float(vision["time_s"])
         # Own robots: predicted to the moment the new command acts (world frame), then turned.
@@ -289,7 +284,7 @@ class ScriptedTeamAgent:
         # Opponents and ball: their camera tracks carried forward to the moment the new
         # command acts.
         bodies = np.vstack([robots[:, 0:2], np.asarray(vision["ball"], dtype=float)[None]])
-        captured = now - dt * np.append(np.asarray(ages, dtype=float), vision["ball_age"])
+        captured = now - dt * np.append(np.asarray(ages, dtype=float), vision["ball_age_frames"])
         self.camera_tracks.push(captured, bodies)
         tracked, tracked_vel = self.camera_tracks.estimate(now + lead)
         opp_xy = sign * tracked[opp]
@@ -491,23 +486,16 @@ class ScriptedTeamAgent:
                      infos: dict[str, dict]) -> dict[str, np.ndarray]:
         """One team of ``SoccerParallelEnv``: ``observations``/``infos`` hold this team's agents
         (others may be there too; the team is that of the first info). The gym view's info is
-        built from the shared camera report, the observation's encoders and the commands this
-        agent sent that have not acted yet (by the latency config's command delay)."""
+        the agents' own: the game's camera report, each robot's encoders and commands in
+        flight, as ``OmniSoccer5v5-v0`` builds it, so both play alike."""
         team = infos[next(iter(infos))]["team"]
         names = [f"{team}_{i}" for i in range(self.m)]
         flat = np.concatenate([np.asarray(observations[n], dtype=float) for n in names])
-        game = infos[names[0]]["game"]
+        mine = [infos[n] for n in names]
         own = np.arange(self.m) if team == "blue" else np.arange(self.m, 2 * self.m)
-        obs = flat.reshape(self.m, self.obs_dim)
-        wheel = obs[:, self.layout["encoders"]] * self.scales.max_wheel_speed
-        now = float(game["time_s"])
-        in_flight = []
-        for i in range(self.m):
-            waiting = [(t + self.command_delay_s - now, b) for t, b in self._sent[i]
-                       if t + self.command_delay_s > now]
-            in_flight.append({"body_velocity": np.array([b for _, b in waiting]).reshape(-1, 3),
-                              "time_to_act_s": np.array([t for t, _ in waiting])})
-        info = {"team": team, "own": own, "vision": {**game["vision"], "time_s": now},
-                "encoders": {"wheel_speeds": wheel}, "commands_in_flight": in_flight}
+        info = {"team": team, "own": own, "vision": mine[0]["game"]["vision"],
+                "encoders": {"wheel_speeds": np.stack([i["encoders"]["wheel_speeds"]
+                                                       for i in mine])},
+                "commands_in_flight": [i["commands_in_flight"] for i in mine]}
         actions = self.act(flat, info).reshape(self.m, -1)
         return {name: actions[i] for i, name in enumerate(names)}

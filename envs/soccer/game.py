@@ -164,6 +164,8 @@ class SoccerGame:
             self.substeps,
             min_capacity=self.history_frames,
         )
+        # Rows of ``commands_in_flight``: the most commands that can wait at a frame's start.
+        self.in_flight_rows = self.commands.max_in_flight
         self.camera = Camera(self.n, config.vision, config.frame_hz)
         self.vision = VisionLine(self.n, config.latency.vision_frames)
         self.referee = (
@@ -311,21 +313,21 @@ class SoccerGame:
     def time_up(self) -> bool:
         return self.referee is not None and self.referee.time_up(self.time_s)
 
-    def commands_in_flight(self, robot: int) -> dict[str, np.ndarray]:
-        """What robot ``robot`` has been sent but does not execute yet, oldest first, in SI:
-        ``body_velocity`` (k, 3) robot frame (m/s, rad/s), ``kick_speed`` (k,) m/s,
-        ``dribble`` (k,) bool, ``time_to_act_s`` (k,)."""
-        line = self.commands
-        order = line._oldest_first[line.frame % line.capacity]
-        eff = line._eff[order, robot]
-        start = line.frame * line.substeps
-        waiting = eff > start
-        rows = line._buf[order[waiting], robot]  # (k, ROW_WIDTH), a new array
+    def commands_in_flight(self) -> dict[str, np.ndarray]:
+        """What each robot has been sent but does not execute yet, oldest first, in SI, in
+        ``in_flight_rows`` fixed rows per robot (fixed shapes: vector envs batch infos):
+        ``body_velocity`` (n, L, 3) robot frame (m/s, rad/s), ``kick_speed`` (n, L) m/s,
+        ``dribble`` (n, L) bool, ``time_to_act_s`` (n, L) and ``count`` (n,), the rows in use.
+        The rows from ``count`` on are empty: a zero command that never acts (``time_to_act_s``
+        inf), so a reader that integrates every row until it acts gets the same answer.
+        New arrays on every call."""
+        rows, wait, count = self.commands.waiting(self.in_flight_rows)
         return {
-            "body_velocity": rows[:, _BODY],
-            "kick_speed": rows[:, _KICK],
-            "dribble": rows[:, _DRIBBLE] > 0.0,
-            "time_to_act_s": (eff[waiting] - start) * line.physics_dt,
+            "body_velocity": rows[..., _BODY],
+            "kick_speed": rows[..., _KICK],
+            "dribble": rows[..., _DRIBBLE] > 0.0,
+            "time_to_act_s": wait,
+            "count": count,
         }
 
     def close(self) -> None:

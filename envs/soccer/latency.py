@@ -158,6 +158,11 @@ class CommandLine:
         self._delay_sub = config.command_delay_s / self.physics_dt - _EPS
         self._jitter_sub = config.jitter_s / self.physics_dt
         self.max_frames_in_flight = config.command_frames(self.physics_dt, self.substeps)
+        # At most this many commands wait at the start of a frame: the one sent at frame j acts
+        # at substep <= j S + high, so it still waits at (k + 1) S, after frame k, only if
+        # j > k + 1 - high / S; that holds for ceil(high / S) - 1 frames j <= k.
+        high = config.command_substeps(self.physics_dt)[1]
+        self.max_in_flight = max(-(-high // self.substeps) - 1, 0)
         # The newest command that already acts is at most max_frames_in_flight + 1 frames old.
         # ``min_capacity`` keeps a longer history of sent commands for the observations.
         self.capacity = max(self.max_frames_in_flight + 2, int(min_capacity))
@@ -240,6 +245,34 @@ class CommandLine:
         # Slots of frames before the first are the zero commands ``reset`` left there.
         order = self._oldest_first[self.frame % self.capacity]
         return self._buf[order[self.capacity - frames :]]
+
+    def waiting(self, rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The commands sent but not acting at the start of the current frame, per robot,
+        oldest first, in ``rows`` fixed rows (at least ``max_in_flight``; fixed shapes batch).
+
+        Returns ``(commands (n, rows, width), wait_s (n, rows), count (n,))``, new arrays; the
+        rows from ``count[i]`` on are empty: zero commands that never act (``wait_s`` inf).
+        """
+        if not self.max_in_flight <= rows <= self.capacity:
+            raise ValueError(
+                f"rows must lie in {self.max_in_flight}..{self.capacity}, got {rows}"
+            )
+        start = self.frame * self.substeps
+        cap = self.capacity
+        order = self._oldest_first[self.frame % cap]
+        # Arrivals grow with the issue index (the link keeps its order), so the waiting
+        # commands are the newest ones: the last ``count`` slots in sending order.
+        count = _add_reduce(self._eff > start, 0, np.intp)
+        lane = np.arange(rows)
+        empty = lane[None, :] >= count[:, None]  # (n, rows)
+        position = np.where(empty, cap - 1, (cap - count)[:, None] + lane[None, :])
+        slots = order[position]
+        robots = self._robots[:, None]
+        commands = self._buf[slots, robots]
+        wait = (self._eff[slots, robots] - start) * self.physics_dt
+        commands[empty] = 0.0
+        wait[empty] = np.inf
+        return commands, wait, count
 
     def in_flight(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Commands sent but not yet acting at the start of the current frame.

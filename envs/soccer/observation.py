@@ -41,7 +41,16 @@ from dataclasses import dataclass
 import numpy as np
 from gymnasium import spaces
 
-__all__ = ["OBS_BOUND", "ObservationScales", "SoccerObservation", "pose_features"]
+__all__ = [
+    "AGE_SCALE",
+    "OBS_BOUND",
+    "ObservationScales",
+    "SoccerObservation",
+    "layout_of",
+    "own_features",
+    "own_parts",
+    "pose_features",
+]
 
 OBS_BOUND = 2.0
 AGE_SCALE = 10.0  # frames of camera age that map to 1.0
@@ -68,18 +77,55 @@ class ObservationScales:
         )
 
 
+def own_parts(history_frames: int) -> list[tuple[str, int]]:
+    """The parts every robot's observation starts with, in order, with their sizes: the whole
+    robot part of the single-robot tasks and the first parts of the 5v5 observation."""
+    return [("self", 8), ("encoders", 3), ("commands", 3 * int(history_frames))]
+
+
+def layout_of(parts: list[tuple[str, int]]) -> dict[str, slice]:
+    """Consecutive slices for ``(name, size)`` parts, in order."""
+    layout: dict[str, slice] = {}
+    start = 0
+    for name, size in parts:
+        layout[name] = slice(start, start + size)
+        start += size
+    return layout
+
+
 def pose_features(
     poses: np.ndarray, velocities: np.ndarray, scales: ObservationScales, mirror: bool = False
 ) -> np.ndarray:
-    """(n, 7): x, y, sin h, cos h, vx, vy, omega normalised; ``mirror`` turns the view by pi."""
+    """(n, 7): x, y, sin h, cos h, vx, vy, omega normalised; ``mirror`` turns the view by pi.
+
+    The arithmetic of ``SoccerObservation.build`` (products with the reciprocal scales)."""
     sign = -1.0 if mirror else 1.0
     out = np.empty((poses.shape[0], 7))
-    out[:, 0] = poses[:, 0] * (sign / scales.half_x)
-    out[:, 1] = poses[:, 1] * (sign / scales.half_y)
+    out[:, 0] = poses[:, 0] * (1.0 / scales.half_x) * sign
+    out[:, 1] = poses[:, 1] * (1.0 / scales.half_y) * sign
     out[:, 2] = np.sin(poses[:, 2]) * sign
     out[:, 3] = np.cos(poses[:, 2]) * sign
-    out[:, 4:6] = velocities[:, 0:2] * (sign / scales.max_speed)
-    out[:, 6] = velocities[:, 2] / scales.max_angular_speed
+    out[:, 4:6] = velocities[:, 0:2] * (1.0 / scales.max_speed) * sign
+    out[:, 6] = velocities[:, 2] * (1.0 / scales.max_angular_speed)
+    return out
+
+
+def own_features(
+    state: np.ndarray, wheel_speeds: np.ndarray, history: np.ndarray, scales: ObservationScales
+) -> np.ndarray:
+    """(k, 11 + 3 H) float64: the ``own_parts`` of k robots' observations (world frame, not
+    yet clipped), the same values ``SoccerObservation.build`` puts there for blue robots.
+
+    ``state`` (k, 7) camera x, y, heading, vx, vy, omega, age in frames (``VisionReport``
+    rows); ``wheel_speeds`` (k, 3) rad/s; ``history`` (H, k, >= 3) normalised actions, oldest
+    first.
+    """
+    k, h = state.shape[0], history.shape[0]
+    out = np.empty((k, 11 + 3 * h))
+    out[:, 0:7] = pose_features(state[:, 0:3], state[:, 3:6], scales)
+    out[:, 7] = np.minimum(state[:, 6], AGE_SCALE) * (1.0 / AGE_SCALE)
+    out[:, 8:11] = wheel_speeds * (1.0 / scales.max_wheel_speed)
+    out[:, 11:] = history[:, :, 0:3].transpose(1, 0, 2).reshape(k, 3 * h)
     return out
 
 
@@ -92,21 +138,15 @@ class SoccerObservation:
         self.scales = scales
         n, m = self.n, self.n_per_team
         sizes = [
-            ("self", 8),
-            ("encoders", 3),
-            ("commands", 3 * self.history),
+            *own_parts(self.history),
             ("ball", 5),
             ("ball_local", 2),
             ("teammates", 7 * (m - 1)),
             ("opponents", 7 * m),
             ("time", 1),
         ]
-        self.layout: dict[str, slice] = {}
-        start = 0
-        for name, size in sizes:
-            self.layout[name] = slice(start, start + size)
-            start += size
-        self.dim = start
+        self.layout: dict[str, slice] = layout_of(sizes)
+        self.dim = self.layout["time"].stop
         self.space = spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(self.dim,), dtype=np.float32)
         robots = np.arange(n)
         self.team = robots // m  # 0 blue, 1 yellow
@@ -122,12 +162,8 @@ class SoccerObservation:
             ("local", 2 * n),
             ("time", 1),
         ]
-        self._part: dict[str, slice] = {}
-        start = 0
-        for name, size in parts:
-            self._part[name] = slice(start, start + size)
-            start += size
-        self._size = start
+        self._part: dict[str, slice] = layout_of(parts)
+        start = self._size = self._part["time"].stop
         self._table = np.zeros((2, start))
         pp = self._part
         self._pose_view = self._table[0, pp["pose"]].reshape(n, 7)

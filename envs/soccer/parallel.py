@@ -24,11 +24,16 @@ once in ``__init__``; the observation is mirrored so that each team attacks +x (
 Robot variation (wheel radius, motor gain, per-wheel friction, centre of mass) comes from
 ``robot_seed`` when given (the same robots every episode), else from the episode seed.
 
-``info[agent]`` holds ``team``, ``index`` and the shared ``game`` dict: ``score`` (blue,
+``info[agent]`` (new objects every step) holds ``team``, ``index``, the robot's own
+``encoders`` (``wheel_speeds`` (3,) rad/s over the last frame, ``ticks`` (3,) cumulative) and
+``commands_in_flight`` (what it was sent that does not act yet, as in the single-robot tasks:
+``body_velocity`` (L, 3), ``kick_speed``, ``dribble``, ``time_to_act_s`` (L,) and ``count``,
+the rows in use), and the ``game`` dict that all agents of a step share: ``score`` (blue,
 yellow), ``event`` ("none", "goal_blue", "goal_yellow", "out"), ``time_s``, ``vision`` (the
-camera report the agents see: world-frame ``robots`` (n, 3), ``robot_age`` (frames), ``ball``,
-``ball_age``) and ``truth`` (true ``robot_poses`` (n, 3), ``robot_velocities``, ``ball``, for
-analysis only).
+camera report the agents see: world-frame ``robots`` (n, 3), ``robot_age_frames`` (n,),
+``ball`` (2,), ``ball_age_frames``, ``time_s``) and ``truth`` (true ``robot_poses`` (n, 3),
+``robot_velocities``, ``ball``, for analysis only). Ages count the frames since the object was
+last detected, the vision line's delay included, as the single-robot tasks' ``age_frames``.
 """
 
 from __future__ import annotations
@@ -308,15 +313,19 @@ class SoccerParallelEnv(ParallelEnv):
     def _infos(self) -> dict[str, dict]:
         game, world = self.game, self.game.world
         report = game.vision.delayed()
+        delay = self.config.latency.vision_frames
+        # New objects every step (a user may keep any of them); the ``game`` dict is one per
+        # step, shared by the agents' infos.
         shared = {
             "score": (int(game.referee.score[0]), int(game.referee.score[1])),
             "event": EVENT_NAMES[game.last_event],
             "time_s": game.time_s,
             "vision": {
                 "robots": report.robots.copy(),
-                "robot_age": report.robot_age.astype(np.int64) + self.config.latency.vision_frames,
+                "robot_age_frames": report.robot_age.astype(np.int64) + delay,
                 "ball": report.ball.copy(),
-                "ball_age": int(report.ball_age[0]) + self.config.latency.vision_frames,
+                "ball_age_frames": int(report.ball_age[0]) + delay,
+                "time_s": game.time_s,
             },
             "truth": {
                 "robot_poses": world.robot_poses.copy(),
@@ -324,11 +333,21 @@ class SoccerParallelEnv(ParallelEnv):
                 "ball": world.ball_position.copy(),
             },
         }
+        wheel_speeds = game.encoder_speeds.copy()
+        ticks = world.encoder_ticks.copy()
+        flight = game.commands_in_flight()
         m = self.config.n_per_team
-        return {
-            name: {"team": "blue" if i < m else "yellow", "index": i % m, "game": shared}
-            for i, name in ((self._index[n], n) for n in self.agents)
-        }
+        infos = {}
+        for name in self.agents:
+            i = self._index[name]
+            infos[name] = {
+                "team": "blue" if i < m else "yellow",
+                "index": i % m,
+                "game": shared,
+                "encoders": {"wheel_speeds": wheel_speeds[i], "ticks": ticks[i]},
+                "commands_in_flight": {key: value[i] for key, value in flight.items()},
+            }
+        return infos
 
     def state(self) -> np.ndarray:
         """The true world state (robot poses and velocities, ball), for centralised critics."""

@@ -13,23 +13,27 @@ Every observation starts with the robot's own part (H = 7 for the "paper" latenc
 
 | part | size | content |
 |---|---|---|
-| pose | 7 | camera x, y, sin h, cos h, vx, vy, omega (normalised) |
-| age | 1 | frames since the camera last detected the robot, / 10, at most 1 |
-| encoders | 3 | wheel speeds from the encoders over the last frame / max wheel speed |
-| commands | 3 H | the last H actions sent (vx, vy, omega), oldest first |
+| ``self`` | 8 | camera x, y, sin h, cos h, vx, vy, omega (normalised), camera age |
+| ``encoders`` | 3 | wheel speeds from the encoders over the last frame / max wheel speed |
+| ``commands`` | 3 H | the last H actions sent (vx, vy, omega), oldest first |
+| ``task`` | | the task's part (see each env) |
 
-Positions are divided by the half extent inside the walls, velocities by ``max_speed`` and
-``max_angular_speed``. The H commands are all those still in flight plus those sent since the
-reported frame was taken (H = 7 for the "paper" latency).
+These are the first parts of every 5v5 observation too, built by the same code
+(``observation.own_features``, normalised as ``observation.py`` says); ``env.unwrapped.
+observation_layout`` gives the slices. The H commands are all those still in flight plus those
+sent since the reported frame was taken.
 
-then the task's part (see each env). ``info`` on every step, SI units, world frame:
+``info`` on every step (new objects every step), SI units, world frame:
 
 - ``vision``: what the camera last reported to the agent: ``pose`` (3,), ``velocity`` (3,),
   ``age_frames`` and ``capture_time_s`` of the robot; ``ball`` (2,), ``ball_age_frames``;
   ``others`` (k, 3) poses of the other robots and ``others_age_frames`` (k,); ``time_s`` now.
 - ``encoders``: ``wheel_speeds`` (3,) rad/s over the last frame, ``ticks`` (3,) cumulative.
-- ``commands_in_flight``: ``body_velocity`` (k, 3) robot frame m/s and rad/s, oldest first, and
-  ``time_to_act_s`` (k,).
+- ``commands_in_flight``: the commands sent that do not act yet, oldest first, in L fixed rows
+  (``game.in_flight_rows``, 2 for the "paper" latency; fixed shapes, so vector envs batch
+  them): ``body_velocity`` (L, 3) robot frame m/s and rad/s, ``kick_speed`` (L,),
+  ``dribble`` (L,), ``time_to_act_s`` (L,) and ``count``, the rows in use (the rest are zero
+  commands that never act: ``time_to_act_s`` inf).
 - ``target``: the task's target (see each env).
 - ``truth``: true ``pose``, ``velocity`` (world frame), ``wheel_speeds``, ``others`` — for
   analysis only; agents must not read it.
@@ -48,11 +52,15 @@ import numpy as np
 from gymnasium import spaces
 
 from mavsoccer.envs.soccer.game import ACTION_DIM, GameConfig, SoccerGame, make_game_config
-from mavsoccer.envs.soccer.observation import OBS_BOUND, ObservationScales
+from mavsoccer.envs.soccer.observation import (
+    OBS_BOUND,
+    ObservationScales,
+    layout_of,
+    own_features,
+    own_parts,
+)
 
 __all__ = ["SingleRobotEnv"]
-
-OWN_DIM_BASE = 11  # pose 7 + age 1 + encoders 3
 
 
 class SingleRobotEnv(gym.Env):
@@ -106,9 +114,10 @@ class SingleRobotEnv(gym.Env):
         self.scales = ObservationScales.from_configs(self.config.field, self.config.robot)
         self.history = self.config.history_frames
         self.latency_frames = self.config.latency_frames
-        self.own_dim = OWN_DIM_BASE + 3 * self.history
+        self.observation_layout = layout_of([*own_parts(self.history), ("task", self.task_dim)])
+        self.own_dim = self.observation_layout["task"].start
         self.observation_space = spaces.Box(
-            -OBS_BOUND, OBS_BOUND, shape=(self.own_dim + self.task_dim,), dtype=np.float32
+            -OBS_BOUND, OBS_BOUND, shape=(self.observation_layout["task"].stop,), dtype=np.float32
         )
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
         self._actions = np.zeros((self.n, ACTION_DIM))
@@ -199,23 +208,13 @@ class SingleRobotEnv(gym.Env):
     def _observe(self) -> np.ndarray:
         game = self.game
         report = game.vision.delayed()
-        sc = self.scales
-        x, y, h, vx, vy, w, age = report.state[0].tolist()
-        obs = np.empty(self.own_dim + self.task_dim, dtype=np.float32)
-        obs[0:8] = (
-            x / sc.half_x,
-            y / sc.half_y,
-            math.sin(h),
-            math.cos(h),
-            vx / sc.max_speed,
-            vy / sc.max_speed,
-            w / sc.max_angular_speed,
-            min(age / 10.0, 1.0),
-        )
-        obs[8:11] = game.encoder_speeds[0]
-        obs[8:11] *= 1.0 / sc.max_wheel_speed
-        if self.history:
-            obs[11 : self.own_dim] = game.commands.history(self.history)[:, 0, 0:3].ravel()
+        obs = np.empty(self.observation_space.shape, dtype=np.float32)
+        obs[: self.own_dim] = own_features(
+            report.state[0:1],
+            game.encoder_speeds[0:1],
+            game.commands.history(self.history)[:, 0:1],
+            self.scales,
+        )[0]
         if self.task_dim:
             obs[self.own_dim :] = self._task_features(report)
         np.minimum(obs, OBS_BOUND, out=obs)
@@ -254,7 +253,9 @@ class SingleRobotEnv(gym.Env):
                 "wheel_speeds": game.encoder_speeds[0].copy(),
                 "ticks": world.encoder_ticks[0],
             },
-            "commands_in_flight": game.commands_in_flight(0),
+            "commands_in_flight": {
+                key: value[0] for key, value in game.commands_in_flight().items()
+            },
             "target": target,
             "truth": {
                 "pose": poses[0],

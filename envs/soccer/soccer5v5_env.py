@@ -55,11 +55,13 @@ class OmniSoccer5v5Env(gym.Env):
     ``commands_in_flight``), so that any team agent plays either role; it returns shape (n, 5)
     or (5 n,).
 
-    ``info``: ``team``, ``score`` (for, against), ``game`` (as in ``parallel.py``), ``own``
-    (world indices of the controlled robots), ``vision`` (camera report, world frame: ``robots``
-    (2n, 3), ``robot_age`` frames, ``ball``, ``ball_age``, ``time_s``), ``encoders``
-    (``wheel_speeds`` and ``ticks`` of the controlled robots, (n, 3)), ``commands_in_flight``
-    (one dict per controlled robot, SI, oldest first) and ``truth`` (for analysis only).
+    ``info`` (new objects every step): ``team``, ``score`` (for, against), ``game`` (as in
+    ``parallel.py``), ``own`` (world indices of the controlled robots), ``vision`` (the game's
+    camera report, world frame: ``robots`` (2n, 3), ``robot_age_frames`` (2n,), ``ball``,
+    ``ball_age_frames``, ``time_s``), ``encoders`` (``wheel_speeds`` and ``ticks`` of the
+    controlled robots, (n, 3)), ``commands_in_flight`` (the agents' own dicts of
+    ``parallel.py``, one per controlled robot, SI, oldest first) and ``truth`` (the game's,
+    for analysis only).
 
     Metrics: ``goal_diff``, ``goals_for``, ``goals_against``.
     """
@@ -121,22 +123,24 @@ class OmniSoccer5v5Env(gym.Env):
             )
         return actions.reshape(m, ACTION_DIM)
 
-    def _team_info(self, team: str, indices: np.ndarray, score: tuple[int, int],
-                   shared: dict[str, Any]) -> dict[str, Any]:
-        """The info of one team: the same structure for the controlled team and the opponent."""
-        game, world = self.game_env.game, self.game_env.game.world
+    def _team_info(self, team: str, agents: list[str], indices: np.ndarray,
+                   score: tuple[int, int], par_infos: dict[str, dict]) -> dict[str, Any]:
+        """The info of one team, from its agents' infos in the parallel game: the same
+        structure for the controlled team and the opponent."""
+        first = par_infos[agents[0]]
+        mine = [par_infos[name] for name in agents]
         return {
             "team": team,
             "score": score,
-            "game": shared,
+            "game": first["game"],
             "own": indices.copy(),
-            "vision": {**shared["vision"], "time_s": game.time_s},
+            "vision": first["game"]["vision"],
             "encoders": {
-                "wheel_speeds": game.encoder_speeds[indices].copy(),
-                "ticks": world.encoder_ticks[indices].copy(),
+                key: np.stack([info["encoders"][key] for info in mine])
+                for key in ("wheel_speeds", "ticks")
             },
-            "commands_in_flight": [game.commands_in_flight(int(i)) for i in indices],
-            "truth": shared["truth"],
+            "commands_in_flight": [info["commands_in_flight"] for info in mine],
+            "truth": first["game"]["truth"],
         }
 
     def _info(self, par_infos: dict[str, dict]) -> dict[str, Any]:
@@ -147,9 +151,10 @@ class OmniSoccer5v5Env(gym.Env):
             self._opp_info = {"team": self.opp_team, "score": (goals_against, goals_for),
                               "game": shared}
         else:
-            self._opp_info = self._team_info(self.opp_team, self.opp_indices,
-                                             (goals_against, goals_for), shared)
-        return self._team_info(self.team, self.own_indices, (goals_for, goals_against), shared)
+            self._opp_info = self._team_info(self.opp_team, self.opp_agents, self.opp_indices,
+                                             (goals_against, goals_for), par_infos)
+        return self._team_info(self.team, self.own_agents, self.own_indices,
+                               (goals_for, goals_against), par_infos)
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):

@@ -261,8 +261,8 @@ def _scene_info(team: str, robots: np.ndarray, ball: np.ndarray) -> dict:
     empty = {"body_velocity": np.zeros((0, 3)), "time_to_act_s": np.zeros(0)}
     own = np.arange(5) if team == "blue" else np.arange(5, 10)
     return {"team": team, "own": own,
-            "vision": {"robots": robots, "robot_age": np.full(10, 4), "ball": ball,
-                       "ball_age": 4, "time_s": 0.0},
+            "vision": {"robots": robots, "robot_age_frames": np.full(10, 4), "ball": ball,
+                       "ball_age_frames": 4, "time_s": 0.0},
             "encoders": {"wheel_speeds": np.zeros((5, 3))},
             "commands_in_flight": [empty] * 5}
 

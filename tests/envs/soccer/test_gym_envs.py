@@ -69,12 +69,14 @@ def test_single_robot_info_for_baselines(env_id: str) -> None:
         assert info["encoders"]["wheel_speeds"].shape == (3,)
         assert info["encoders"]["ticks"].dtype.kind == "i"
         flight = info["commands_in_flight"]
-        # Paper latency: the last commands (0.3 x max_speed forward) are still in flight.
-        assert len(flight["body_velocity"]) >= 2
+        # Paper latency: the last two commands (0.3 x max_speed forward) are still in flight,
+        # in the two fixed rows (80 ms + up to 8 ms jitter: 10 or 11 substeps of 4 a frame).
+        assert env.unwrapped.game.in_flight_rows == 2 and flight["count"] == 2
+        assert flight["body_velocity"].shape == (2, 3) and flight["time_to_act_s"].shape == (2,)
         np.testing.assert_allclose(
-            flight["body_velocity"][-1], [0.3 * env.unwrapped.config.robot.max_speed, 0.0, 0.0]
+            flight["body_velocity"], [[0.3 * env.unwrapped.config.robot.max_speed, 0.0, 0.0]] * 2
         )
-        assert np.all(np.diff(flight["time_to_act_s"]) > 0)  # oldest first
+        assert 0.0 < flight["time_to_act_s"][0] < flight["time_to_act_s"][1] <= 0.088 + 1e-9
         assert info["truth"]["pose"].shape == (3,)
         assert info["target"]
         cfg = env.unwrapped.config
