@@ -12,15 +12,15 @@ from dataclasses import dataclass
 from typing import Any
 
 from mavsoccer.baselines.base import Agent, AsOpponent, IdleAgent, RandomAgent
+from mavsoccer.envs import MAV_WAYPOINT as MAV
+from mavsoccer.envs import OMNI_DRIVE as DRIVE
+from mavsoccer.envs import OMNI_GOTO as GOTO
+from mavsoccer.envs import OMNI_NAVIGATE as NAVIGATE
+from mavsoccer.envs import OMNI_SOCCER_5V5 as SOCCER
 
 __all__ = ["AGENTS", "Agent", "AgentSpec", "AsOpponent", "IdleAgent", "RandomAgent",
            "agents_for_env", "make_agent"]
 
-MAV = "mavsoccer/MAVWaypoint-v0"
-DRIVE = "mavsoccer/OmniDrive-v0"
-GOTO = "mavsoccer/OmniGoTo-v0"
-NAVIGATE = "mavsoccer/OmniNavigate-v0"
-SOCCER = "mavsoccer/OmniSoccer5v5-v0"
 ALL_ENVS = (MAV, DRIVE, GOTO, NAVIGATE, SOCCER)
 
 

@@ -15,7 +15,25 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-__all__ = ["ENV_IDS", "GYM_ENV_SPECS", "PARALLEL_ENV_ID"]
+__all__ = [
+    "ENV_IDS",
+    "GYM_ENV_SPECS",
+    "MAV_WAYPOINT",
+    "OMNI_DRIVE",
+    "OMNI_GOTO",
+    "OMNI_NAVIGATE",
+    "OMNI_SOCCER_5V5",
+    "PARALLEL_ENV_ID",
+    "SOCCER_ENV_IDS",
+]
+
+# The ids, defined here once; code that names an env imports them.
+MAV_WAYPOINT = "mavsoccer/MAVWaypoint-v0"
+OMNI_DRIVE = "mavsoccer/OmniDrive-v0"
+OMNI_GOTO = "mavsoccer/OmniGoTo-v0"
+OMNI_NAVIGATE = "mavsoccer/OmniNavigate-v0"
+OMNI_SOCCER_5V5 = "mavsoccer/OmniSoccer5v5-v0"
+PARALLEL_ENV_ID = "mavsoccer/Soccer5v5-v0"  # the PettingZoo game
 
 # id -> entry point. No ``max_episode_steps``: every env truncates itself at its own time limit,
 # which its keyword arguments set (``time_limit_s``, ``match_seconds``, ...) and which it needs
@@ -23,17 +41,16 @@ __all__ = ["ENV_IDS", "GYM_ENV_SPECS", "PARALLEL_ENV_ID"]
 # episode whose limit a user raised. ``gym.make(id, max_episode_steps=N)`` still adds one.
 GYM_ENV_SPECS: dict[str, str] = {
     # 10 Hz agent; 300 s mission limit by default.
-    "mavsoccer/MAVWaypoint-v0": "mavsoccer.envs.mav.waypoint_env:MAVWaypointEnv",
+    MAV_WAYPOINT: "mavsoccer.envs.mav.waypoint_env:MAVWaypointEnv",
     # 30 Hz agent (one step per camera frame).
-    "mavsoccer/OmniDrive-v0": "mavsoccer.envs.soccer.drive_env:OmniDriveEnv",
-    "mavsoccer/OmniGoTo-v0": "mavsoccer.envs.soccer.goto_env:OmniGoToEnv",
-    "mavsoccer/OmniNavigate-v0": "mavsoccer.envs.soccer.navigate_env:OmniNavigateEnv",
-    "mavsoccer/OmniSoccer5v5-v0": "mavsoccer.envs.soccer.soccer5v5_env:OmniSoccer5v5Env",
+    OMNI_DRIVE: "mavsoccer.envs.soccer.drive_env:OmniDriveEnv",
+    OMNI_GOTO: "mavsoccer.envs.soccer.goto_env:OmniGoToEnv",
+    OMNI_NAVIGATE: "mavsoccer.envs.soccer.navigate_env:OmniNavigateEnv",
+    OMNI_SOCCER_5V5: "mavsoccer.envs.soccer.soccer5v5_env:OmniSoccer5v5Env",
 }
 
 ENV_IDS: tuple[str, ...] = tuple(GYM_ENV_SPECS)
-
-PARALLEL_ENV_ID = "mavsoccer/Soccer5v5-v0"
+SOCCER_ENV_IDS: tuple[str, ...] = (OMNI_DRIVE, OMNI_GOTO, OMNI_NAVIGATE, OMNI_SOCCER_5V5)
 
 for _env_id, _entry_point in GYM_ENV_SPECS.items():
     if _env_id not in gym.registry:

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -313,24 +314,37 @@ class SoccerGame:
     def time_up(self) -> bool:
         return self.referee is not None and self.referee.time_up(self.time_s)
 
-    def commands_in_flight(self) -> dict[str, np.ndarray]:
-        """What each robot has been sent but does not execute yet, oldest first, in SI, in
-        ``in_flight_rows`` fixed rows per robot (fixed shapes: vector envs batch infos):
-        ``body_velocity`` (n, L, 3) robot frame (m/s, rad/s), ``kick_speed`` (n, L) m/s,
-        ``dribble`` (n, L) bool, ``time_to_act_s`` (n, L) and ``count`` (n,), the rows in use.
-        The rows from ``count`` on are empty: a zero command that never acts (``time_to_act_s``
-        inf), so a reader that integrates every row until it acts gets the same answer.
-        New arrays on every call."""
+    def commands_in_flight(
+        self, robot: int | None = None
+    ) -> list[dict[str, Any]] | dict[str, Any]:
+        """What each robot has been sent but does not execute yet, one dict per robot (or
+        robot ``robot``'s only), oldest first, in SI, in ``in_flight_rows`` (L) fixed rows
+        (fixed shapes: vector envs batch infos): ``body_velocity`` (L, 3) robot frame (m/s,
+        rad/s), ``kick_speed`` (L,) m/s, ``dribble`` (L,) bool, ``time_to_act_s`` (L,) and
+        ``count``, the rows in use. The rows from ``count`` on are empty: a zero command that
+        never acts (``time_to_act_s`` inf), so a reader that integrates every row until it
+        acts gets the same answer. New arrays on every call (the dicts hold views of them)."""
         rows, wait, count = self.commands.waiting(self.in_flight_rows)
-        return {
-            "body_velocity": rows[..., _BODY],
-            "kick_speed": rows[..., _KICK],
-            "dribble": rows[..., _DRIBBLE] > 0.0,
-            "time_to_act_s": wait,
-            "count": count,
-        }
+        if robot is not None:
+            rows, wait, count = rows[robot, None], wait[robot, None], count[robot, None]
+        # Iterating an array gives its rows as views: one pass for all robots.
+        flights = [
+            {
+                "body_velocity": body,
+                "kick_speed": kick,
+                "dribble": dribble,
+                "time_to_act_s": time_to_act,
+                "count": k,
+            }
+            for body, kick, dribble, time_to_act, k in zip(
+                rows[..., _BODY], rows[..., _KICK], rows[..., _DRIBBLE] > 0.0, wait, count,
+                strict=True,
+            )
+        ]
+        return flights if robot is None else flights[0]
 
     def close(self) -> None:
         if not self._closed:
             self._closed = True
             self.world.close()
+

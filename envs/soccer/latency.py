@@ -259,19 +259,22 @@ class CommandLine:
             )
         start = self.frame * self.substeps
         cap = self.capacity
-        order = self._oldest_first[self.frame % cap]
-        # Arrivals grow with the issue index (the link keeps its order), so the waiting
-        # commands are the newest ones: the last ``count`` slots in sending order.
-        count = _add_reduce(self._eff > start, 0, np.intp)
-        lane = np.arange(rows)
-        empty = lane[None, :] >= count[:, None]  # (n, rows)
-        position = np.where(empty, cap - 1, (cap - count)[:, None] + lane[None, :])
-        slots = order[position]
-        robots = self._robots[:, None]
-        commands = self._buf[slots, robots]
-        wait = (self._eff[slots, robots] - start) * self.physics_dt
-        commands[empty] = 0.0
-        wait[empty] = np.inf
+        # The ``rows`` newest slots, oldest first. Arrivals grow with the issue index (the link
+        # keeps its order), so the waiting commands are the newest ones: a robot's last
+        # ``count`` of these rows.
+        newest = self._oldest_first[self.frame % cap][cap - rows :]
+        eff = self._eff[newest]  # (rows, n)
+        count = _add_reduce(eff > start, 0, np.intp)
+        commands = self._buf[newest].transpose(1, 0, 2)  # (n, rows, width), a new array
+        wait = (eff.T - start) * self.physics_dt
+        if rows == 0 or count.min() == rows:  # every row in use: the usual case
+            return commands, wait, count
+        for robot in np.flatnonzero(count < rows).tolist():  # early frames, other configs
+            k = int(count[robot])
+            commands[robot, :k] = commands[robot, rows - k :].copy()
+            wait[robot, :k] = wait[robot, rows - k :].copy()
+            commands[robot, k:] = 0.0
+            wait[robot, k:] = np.inf
         return commands, wait, count
 
     def in_flight(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

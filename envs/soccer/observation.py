@@ -36,6 +36,8 @@ never the simulator's truth.
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,9 +49,9 @@ __all__ = [
     "ObservationScales",
     "SoccerObservation",
     "layout_of",
-    "own_features",
     "own_parts",
     "pose_features",
+    "write_own",
 ]
 
 OBS_BOUND = 2.0
@@ -65,6 +67,18 @@ class ObservationScales:
     max_speed: float  # m/s
     max_angular_speed: float  # rad/s
     max_wheel_speed: float  # rad/s
+
+    @functools.cached_property
+    def reciprocals(self) -> tuple[float, float, float, float, float]:
+        """1 / half_x, 1 / half_y, 1 / max_speed, 1 / max_angular_speed, 1 / max_wheel_speed
+        (computed once: the observations multiply by them)."""
+        return (
+            1.0 / self.half_x,
+            1.0 / self.half_y,
+            1.0 / self.max_speed,
+            1.0 / self.max_angular_speed,
+            1.0 / self.max_wheel_speed,
+        )
 
     @classmethod
     def from_configs(cls, field, robot) -> ObservationScales:
@@ -110,23 +124,35 @@ def pose_features(
     return out
 
 
-def own_features(
-    state: np.ndarray, wheel_speeds: np.ndarray, history: np.ndarray, scales: ObservationScales
-) -> np.ndarray:
-    """(k, 11 + 3 H) float64: the ``own_parts`` of k robots' observations (world frame, not
-    yet clipped), the same values ``SoccerObservation.build`` puts there for blue robots.
+def write_own(
+    out: np.ndarray,
+    state: np.ndarray,
+    wheel_speeds: np.ndarray,
+    history: np.ndarray,
+    scales: ObservationScales,
+) -> None:
+    """Write one robot's ``own_parts`` into ``out`` (``out[:11 + 3 H]``, world frame, not yet
+    clipped): the values ``SoccerObservation.build`` puts there for a blue robot, by the same
+    arithmetic (products with the reciprocal scales in float64, one rounding to ``out``).
 
-    ``state`` (k, 7) camera x, y, heading, vx, vy, omega, age in frames (``VisionReport``
-    rows); ``wheel_speeds`` (k, 3) rad/s; ``history`` (H, k, >= 3) normalised actions, oldest
-    first.
+    ``state`` (7,) camera x, y, heading, vx, vy, omega, age in frames (a ``VisionReport``
+    row); ``wheel_speeds`` (3,) rad/s; ``history`` (H, >= 3) normalised actions, oldest first.
     """
-    k, h = state.shape[0], history.shape[0]
-    out = np.empty((k, 11 + 3 * h))
-    out[:, 0:7] = pose_features(state[:, 0:3], state[:, 3:6], scales)
-    out[:, 7] = np.minimum(state[:, 6], AGE_SCALE) * (1.0 / AGE_SCALE)
-    out[:, 8:11] = wheel_speeds * (1.0 / scales.max_wheel_speed)
-    out[:, 11:] = history[:, :, 0:3].transpose(1, 0, 2).reshape(k, 3 * h)
-    return out
+    x, y, h, vx, vy, w, age = state.tolist()
+    inv = scales.reciprocals
+    # Scalars: one robot's 8 values cost less this way than as array operations.
+    out[0:8] = (
+        x * inv[0],
+        y * inv[1],
+        math.sin(h),
+        math.cos(h),
+        vx * inv[2],
+        vy * inv[2],
+        w * inv[3],
+        min(age, AGE_SCALE) * (1.0 / AGE_SCALE),
+    )
+    np.multiply(wheel_speeds, inv[4], out=out[8:11])
+    out[11 : 11 + 3 * history.shape[0]] = history[:, 0:3].ravel()
 
 
 class SoccerObservation:

@@ -333,8 +333,9 @@ class SoccerParallelEnv(ParallelEnv):
                 "ball": world.ball_position.copy(),
             },
         }
-        wheel_speeds = game.encoder_speeds.copy()
-        ticks = world.encoder_ticks.copy()
+        # Each robot's rows: views of this step's new arrays (``list`` splits them at once).
+        wheel_speeds = list(game.encoder_speeds.copy())
+        ticks = list(world.encoder_ticks.copy())
         flight = game.commands_in_flight()
         m = self.config.n_per_team
         infos = {}
@@ -345,7 +346,7 @@ class SoccerParallelEnv(ParallelEnv):
                 "index": i % m,
                 "game": shared,
                 "encoders": {"wheel_speeds": wheel_speeds[i], "ticks": ticks[i]},
-                "commands_in_flight": {key: value[i] for key, value in flight.items()},
+                "commands_in_flight": flight[i],
             }
         return infos
 

@@ -19,7 +19,7 @@ Every observation starts with the robot's own part (H = 7 for the "paper" latenc
 | ``task`` | | the task's part (see each env) |
 
 These are the first parts of every 5v5 observation too, built by the same code
-(``observation.own_features``, normalised as ``observation.py`` says); ``env.unwrapped.
+(``observation.write_own``, normalised as ``observation.py`` says); ``env.unwrapped.
 observation_layout`` gives the slices. The H commands are all those still in flight plus those
 sent since the reported frame was taken.
 
@@ -56,8 +56,8 @@ from mavsoccer.envs.soccer.observation import (
     OBS_BOUND,
     ObservationScales,
     layout_of,
-    own_features,
     own_parts,
+    write_own,
 )
 
 __all__ = ["SingleRobotEnv"]
@@ -209,12 +209,13 @@ class SingleRobotEnv(gym.Env):
         game = self.game
         report = game.vision.delayed()
         obs = np.empty(self.observation_space.shape, dtype=np.float32)
-        obs[: self.own_dim] = own_features(
-            report.state[0:1],
-            game.encoder_speeds[0:1],
-            game.commands.history(self.history)[:, 0:1],
+        write_own(
+            obs,
+            report.state[0],
+            game.encoder_speeds[0],
+            game.commands.history(self.history)[:, 0],
             self.scales,
-        )[0]
+        )
         if self.task_dim:
             obs[self.own_dim :] = self._task_features(report)
         np.minimum(obs, OBS_BOUND, out=obs)
@@ -253,9 +254,7 @@ class SingleRobotEnv(gym.Env):
                 "wheel_speeds": game.encoder_speeds[0].copy(),
                 "ticks": world.encoder_ticks[0],
             },
-            "commands_in_flight": {
-                key: value[0] for key, value in game.commands_in_flight().items()
-            },
+            "commands_in_flight": game.commands_in_flight(0),
             "target": target,
             "truth": {
                 "pose": poses[0],

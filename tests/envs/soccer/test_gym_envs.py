@@ -309,3 +309,32 @@ def test_many_envs_leak_no_pybullet_connection() -> None:
         env.close()
     assert max(ids) <= first_id + 1  # freed ids are reused: nothing accumulates
     assert not p.isConnected(physicsClientId=ids[-1])
+
+
+@pytest.mark.parametrize("env_id", [i for i, _ in SOCCER_IDS[:3]])
+def test_single_robot_own_part_is_the_5v5_observations_own_part(env_id: str) -> None:
+    from mavsoccer.envs.soccer.observation import SoccerObservation
+
+    env = gym.make(env_id)
+    try:
+        u = env.unwrapped
+        builder = SoccerObservation(u.config.n_per_team, u.history, u.scales)
+        for key in ("self", "encoders", "commands"):
+            assert u.observation_layout[key] == builder.layout[key]
+        own = u.observation_layout["task"].start
+        assert u.observation_layout["task"].stop == env.observation_space.shape[0]
+        obs, _ = env.reset(seed=2)
+        rng = np.random.default_rng(2)
+        for _ in range(12):
+            obs, *_ = env.step(rng.uniform(-1, 1, 3).astype(np.float32))
+            report, game = u.game.vision.delayed(), u.game
+            five = builder.build(report.robots, report.robot_velocities, report.robot_age,
+                                 report.ball, report.ball_velocity, float(report.ball_age[0]),
+                                 game.encoder_speeds, game.commands.history(u.history), 1.0)
+            np.testing.assert_array_equal(obs[:own], five[0, :own])  # the same values, exactly
+        # The encoders' part is rounded once to float32 (from the float64 product).
+        expected = (game.encoder_speeds[0] * (1.0 / u.scales.max_wheel_speed)).astype(np.float32)
+        np.testing.assert_array_equal(obs[u.observation_layout["encoders"]],
+                                      np.clip(expected, -2.0, 2.0))
+    finally:
+        env.close()

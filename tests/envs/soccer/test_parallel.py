@@ -209,3 +209,63 @@ def test_close_twice_is_safe() -> None:
     env.reset(seed=0)
     env.close()
     env.close()
+
+
+def test_infos_carry_each_robots_encoders_and_commands_in_flight(env) -> None:
+    env.reset(seed=1)
+    actions = {a: np.zeros(5, dtype=np.float32) for a in env.agents}
+    actions["yellow_2"] = np.array([0.5, -0.2, 0.1, 0.0, 1.0], dtype=np.float32)
+    for _ in range(4):
+        _, _, _, _, infos = env.step(actions)
+    game, cfg = env.game, env.config
+    vision = infos["blue_0"]["game"]["vision"]
+    assert vision["robot_age_frames"].shape == (10,) and "ball_age_frames" in vision
+    assert vision["robot_age_frames"].min() >= cfg.latency.vision_frames
+    for name, info in infos.items():
+        i = env._index[name]
+        np.testing.assert_array_equal(info["encoders"]["wheel_speeds"], game.encoder_speeds[i])
+        np.testing.assert_array_equal(info["encoders"]["ticks"], game.world.encoder_ticks[i])
+        flight = info["commands_in_flight"]
+        assert flight["count"] == 2 and flight["body_velocity"].shape == (2, 3)
+    flight = infos["yellow_2"]["commands_in_flight"]
+    body = [0.5 * cfg.robot.max_speed, -0.2 * cfg.robot.max_speed,
+            0.1 * cfg.robot.max_angular_speed]
+    np.testing.assert_allclose(flight["body_velocity"], [body, body], rtol=1e-6)
+    assert flight["dribble"].all() and not flight["kick_speed"].any()
+    assert not infos["blue_0"]["commands_in_flight"]["body_velocity"].any()
+
+
+def test_a_team_agent_plays_the_parallel_game_as_it_plays_the_gym_view() -> None:
+    # The parallel infos hold all a team agent reads, so the scripted team acts the same in
+    # the PettingZoo game (act_parallel) as in OmniSoccer5v5-v0 (act), frame by frame.
+    import gymnasium as gym
+
+    import mavsoccer.envs
+    from mavsoccer.baselines.scripted_team import ScriptedTeamAgent
+
+    frames = 40
+    gym_env = gym.make(mavsoccer.envs.OMNI_SOCCER_5V5, opponent="idle")
+    par = parallel_env()
+    try:
+        agent = ScriptedTeamAgent(gym_env)
+        obs, info = gym_env.reset(seed=11)
+        agent.reset(seed=0)
+        via_gym = []
+        for _ in range(frames):
+            via_gym.append(agent.act(obs, info))
+            obs, _, _, _, info = gym_env.step(via_gym[-1])
+        agent = ScriptedTeamAgent(par)
+        observations, infos = par.reset(seed=11)
+        agent.reset(seed=0)
+        idle = {f"yellow_{i}": np.zeros(5, dtype=np.float32) for i in range(5)}
+        via_parallel = []
+        for _ in range(frames):
+            blue = {n: i for n, i in infos.items() if n.startswith("blue")}
+            actions = agent.act_parallel(observations, blue)
+            via_parallel.append(np.concatenate([actions[f"blue_{i}"] for i in range(5)]))
+            observations, _, _, _, infos = par.step({**actions, **idle})
+    finally:
+        gym_env.close()
+        par.close()
+    np.testing.assert_array_equal(np.array(via_parallel), np.array(via_gym))
+    assert np.abs(np.array(via_gym)[:, 0:2]).max() > 0.1  # the team moved
