@@ -76,11 +76,10 @@ from mavsoccer.baselines.team_planner import (
     CameraTracks,
     TeamPathPlanner,
 )
+from mavsoccer.envs.soccer.field import BALL_RADIUS
 from mavsoccer.envs.soccer.game import MAX_KICK_SPEED
 
 __all__ = ["OnlineSlipMap", "ScriptedTeamAgent", "TeamConfig", "fit_track_velocity"]
-
-BALL_RADIUS = 0.0215  # SSL rules: the golf ball (reference/soccer.md 1.1)
 
 
 # -- online Kohonen slip map ---------------------------------------------------------------------

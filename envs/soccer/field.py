@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
+    "BALL_RADIUS",
     "FIELD_PRESETS",
     "WALL_THICKNESS",
     "FieldGeometry",
@@ -29,6 +30,9 @@ __all__ = [
 # faces stand exactly where the rules put them.
 WALL_THICKNESS = 0.02
 COLLISION_WALL_THICKNESS = 0.10
+# RoboCup SSL rules (github.com/RoboCup-SSL/ssl-rules, "Ball"): a standard orange golf ball,
+# 43 mm across. The referee's lines, the planners' contact distances and the drawing use it.
+BALL_RADIUS = 0.0215
 
 
 @dataclass(frozen=True)

@@ -47,9 +47,14 @@ from mavsoccer.envs.soccer.referee import (
 from mavsoccer.envs.soccer.vision import Camera, VisionConfig, VisionLine, vision_preset
 from mavsoccer.envs.soccer.world_commands import step_requests
 
-__all__ = ["ACTION_DIM", "GameConfig", "SoccerGame", "make_game_config"]
+__all__ = ["ACTION_DIM", "FRAME_HZ", "PHYSICS_HZ", "GameConfig", "SoccerGame", "make_game_config"]
 
 ACTION_DIM = 5
+# Pruter et al. (2007) Sect. 3.2: 30 camera frames/s, one agent step per frame.
+FRAME_HZ = 30
+# Physics steps per second, 4 per frame: a rate the traction model is tested stable at
+# (``tests/envs/soccer/test_world_physics.py`` runs 120 and 240 Hz).
+PHYSICS_HZ = 120
 # A row on the command line: the normalised action (5), then what it means in SI, computed once
 # when it is sent: body velocity (3, robot frame, norm clipped), wheel set-points (3, rad/s),
 # kick speed (m/s) and dribble (> 0: on).
@@ -71,8 +76,8 @@ class GameConfig:
     latency: LatencyConfig = field(default_factory=lambda: latency_profile("paper"))
     vision: VisionConfig = field(default_factory=lambda: vision_preset("paper"))
     referee: RefereeConfig | None = field(default_factory=RefereeConfig)
-    physics_hz: int = 120  # DESIGN.md Sect. 4: 120 Hz where the traction model stays stable
-    frame_hz: int = 30  # Pruter et al. Sect. 3.2: 30 camera frames/s, one agent step per frame
+    physics_hz: int = PHYSICS_HZ
+    frame_hz: int = FRAME_HZ
 
     def __post_init__(self) -> None:
         if self.n_per_team < 1:
@@ -114,8 +119,8 @@ def make_game_config(
     latency: str | LatencyConfig = "paper",
     vision: str | VisionConfig = "paper",
     referee: RefereeConfig | None = _DEFAULT_REFEREE,
-    physics_hz: int = 120,
-    frame_hz: int = 30,
+    physics_hz: int = PHYSICS_HZ,
+    frame_hz: int = FRAME_HZ,
 ) -> GameConfig:
     """A ``GameConfig`` from the env keyword arguments (names of presets or configs);
     ``referee=None`` plays without one (single-robot tasks)."""

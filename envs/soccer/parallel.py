@@ -46,7 +46,13 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from mavsoccer.envs.soccer.game import ACTION_DIM, SoccerGame, make_game_config
+from mavsoccer.envs.soccer.game import (
+    ACTION_DIM,
+    FRAME_HZ,
+    PHYSICS_HZ,
+    SoccerGame,
+    make_game_config,
+)
 from mavsoccer.envs.soccer.observation import ObservationScales, SoccerObservation
 from mavsoccer.envs.soccer.referee import (
     EVENT_NAMES,
@@ -129,7 +135,7 @@ class SoccerParallelEnv(ParallelEnv):
     metadata = {
         "render_modes": ["human", "rgb_array"],
         "name": "soccer5v5_v0",
-        "render_fps": 30,
+        "render_fps": FRAME_HZ,
         "is_parallelizable": True,
     }
 
@@ -141,7 +147,7 @@ class SoccerParallelEnv(ParallelEnv):
         vision: str | Any = "paper",
         variation: str | Any = "default",
         robot: Any = None,
-        physics_hz: int = 120,
+        physics_hz: int = PHYSICS_HZ,
         match_seconds: float | None = 60.0,
         max_cycles: int | None = None,
         end_on_goal: bool = False,

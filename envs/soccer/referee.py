@@ -22,6 +22,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from mavsoccer.envs.soccer.field import BALL_RADIUS
+
 if TYPE_CHECKING:  # pragma: no cover
     from mavsoccer.envs.soccer.field import FieldGeometry
 
@@ -35,8 +37,6 @@ __all__ = [
     "RefereeConfig",
     "kickoff_poses",
 ]
-
-BALL_RADIUS = 0.0215  # SSL rules: golf ball, diameter 0.043 m
 
 NO_EVENT, GOAL_BLUE, GOAL_YELLOW, BALL_OUT = 0, 1, 2, 3
 EVENT_NAMES = {

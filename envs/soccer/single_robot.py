@@ -51,7 +51,14 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from mavsoccer.envs.soccer.game import ACTION_DIM, GameConfig, SoccerGame, make_game_config
+from mavsoccer.envs.soccer.game import (
+    ACTION_DIM,
+    FRAME_HZ,
+    PHYSICS_HZ,
+    GameConfig,
+    SoccerGame,
+    make_game_config,
+)
 from mavsoccer.envs.soccer.observation import (
     OBS_BOUND,
     ObservationScales,
@@ -67,7 +74,7 @@ class SingleRobotEnv(gym.Env):
     """Base class: subclasses define ``task_dim``, ``_task_reset``, ``_task_features`` and
     ``_task_step``, and fill ``self.target``."""
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": FRAME_HZ}
     task_dim = 0
     default_time_limit_s = 3.0
     n_active = 1  # robots the task moves (the controlled one and any obstacles)
@@ -79,7 +86,7 @@ class SingleRobotEnv(gym.Env):
         vision: str | Any = "paper",
         variation: str | Any = "default",
         robot: Any = None,
-        physics_hz: int = 120,
+        physics_hz: int = PHYSICS_HZ,
         robot_seed: int | None = None,
         time_limit_s: float | None = None,
         n_per_team: int = 1,

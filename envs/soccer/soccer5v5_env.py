@@ -13,7 +13,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from mavsoccer.envs.soccer.game import ACTION_DIM
+from mavsoccer.envs.soccer.game import ACTION_DIM, FRAME_HZ
 from mavsoccer.envs.soccer.parallel import SoccerParallelEnv
 
 __all__ = ["OmniSoccer5v5Env", "OpponentFn"]
@@ -66,7 +66,7 @@ class OmniSoccer5v5Env(gym.Env):
     Metrics: ``goal_diff``, ``goals_for``, ``goals_against``.
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": FRAME_HZ}
 
     def __init__(
         self,
