@@ -8,7 +8,10 @@ this import stays light: pybullet, filterpy and the simulators load only when an
     import mavsoccer.envs  # noqa: F401  (registers the ids)
     env = gym.make("mavsoccer/MAVWaypoint-v0")
 
-or, without the import, ``gym.make("mavsoccer.envs:mavsoccer/MAVWaypoint-v0")``.
+or, without the import, ``gym.make("mavsoccer.envs:mavsoccer/MAVWaypoint-v0")``. Use that form
+where envs are made in fresh processes that have not imported this package, e.g. SB3's
+``make_vec_env("mavsoccer.envs:mavsoccer/OmniGoTo-v0", n_envs=4, vec_env_cls=SubprocVecEnv)``
+(Gymnasium's own ``gym.make_vec(..., vectorization_mode="async")`` needs nothing extra).
 """
 
 from __future__ import annotations
