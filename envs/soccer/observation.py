@@ -37,7 +37,6 @@ never the simulator's truth.
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -126,14 +125,17 @@ def pose_features(
 
 def write_own(
     out: np.ndarray,
+    layout: dict[str, slice],
     state: np.ndarray,
     wheel_speeds: np.ndarray,
     history: np.ndarray,
     scales: ObservationScales,
 ) -> None:
-    """Write one robot's ``own_parts`` into ``out`` (``out[:11 + 3 H]``, world frame, not yet
+    """Write one robot's ``own_parts`` into ``out`` at ``layout`` (world frame, not yet
     clipped): the values ``SoccerObservation.build`` puts there for a blue robot, by the same
-    arithmetic (products with the reciprocal scales in float64, one rounding to ``out``).
+    arithmetic (products with the reciprocal scales in float64, one rounding to ``out``;
+    numpy's sin and cos, which may differ from ``math``'s in the last bit where numpy uses
+    SIMD code).
 
     ``state`` (7,) camera x, y, heading, vx, vy, omega, age in frames (a ``VisionReport``
     row); ``wheel_speeds`` (3,) rad/s; ``history`` (H, >= 3) normalised actions, oldest first.
@@ -141,18 +143,18 @@ def write_own(
     x, y, h, vx, vy, w, age = state.tolist()
     inv = scales.reciprocals
     # Scalars: one robot's 8 values cost less this way than as array operations.
-    out[0:8] = (
+    out[layout["self"]] = (
         x * inv[0],
         y * inv[1],
-        math.sin(h),
-        math.cos(h),
+        np.sin(h),
+        np.cos(h),
         vx * inv[2],
         vy * inv[2],
         w * inv[3],
         min(age, AGE_SCALE) * (1.0 / AGE_SCALE),
     )
-    np.multiply(wheel_speeds, inv[4], out=out[8:11])
-    out[11 : 11 + 3 * history.shape[0]] = history[:, 0:3].ravel()
+    np.multiply(wheel_speeds, inv[4], out=out[layout["encoders"]])
+    out[layout["commands"]] = history[:, 0:3].ravel()
 
 
 class SoccerObservation:

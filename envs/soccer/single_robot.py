@@ -218,6 +218,7 @@ class SingleRobotEnv(gym.Env):
         obs = np.empty(self.observation_space.shape, dtype=np.float32)
         write_own(
             obs,
+            self.observation_layout,
             report.state[0],
             game.encoder_speeds[0],
             game.commands.history(self.history)[:, 0],
