@@ -43,3 +43,15 @@ def test_importing_the_envs_loads_neither_pybullet_nor_torch():
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
                          text=True).stdout.strip()
     assert out == "[]"
+
+
+def test_the_ids_are_defined_once_and_the_agent_registry_uses_them():
+    import mavsoccer.baselines
+
+    assert mavsoccer.envs.ENV_IDS == (
+        mavsoccer.envs.MAV_WAYPOINT,
+        *mavsoccer.envs.SOCCER_ENV_IDS,
+    )
+    assert mavsoccer.baselines.ALL_ENVS == mavsoccer.envs.ENV_IDS
+    for spec in mavsoccer.baselines.AGENTS.values():
+        assert set(spec.env_ids) <= set(mavsoccer.envs.ENV_IDS), spec.name
