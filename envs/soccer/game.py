@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -46,9 +47,14 @@ from mavsoccer.envs.soccer.referee import (
 from mavsoccer.envs.soccer.vision import Camera, VisionConfig, VisionLine, vision_preset
 from mavsoccer.envs.soccer.world_commands import step_requests
 
-__all__ = ["ACTION_DIM", "GameConfig", "SoccerGame", "make_game_config"]
+__all__ = ["ACTION_DIM", "FRAME_HZ", "PHYSICS_HZ", "GameConfig", "SoccerGame", "make_game_config"]
 
 ACTION_DIM = 5
+# Pruter et al. (2007) Sect. 3.2: 30 camera frames/s, one agent step per frame.
+FRAME_HZ = 30
+# Physics steps per second, 4 per frame: a rate the traction model is tested stable at
+# (``tests/envs/soccer/test_world_physics.py`` runs 120 and 240 Hz).
+PHYSICS_HZ = 120
 # A row on the command line: the normalised action (5), then what it means in SI, computed once
 # when it is sent: body velocity (3, robot frame, norm clipped), wheel set-points (3, rad/s),
 # kick speed (m/s) and dribble (> 0: on).
@@ -70,8 +76,8 @@ class GameConfig:
     latency: LatencyConfig = field(default_factory=lambda: latency_profile("paper"))
     vision: VisionConfig = field(default_factory=lambda: vision_preset("paper"))
     referee: RefereeConfig | None = field(default_factory=RefereeConfig)
-    physics_hz: int = 120  # 120 Hz: the traction model stays stable there (tests/envs/soccer)
-    frame_hz: int = 30  # Pruter et al. Sect. 3.2: 30 camera frames/s, one agent step per frame
+    physics_hz: int = PHYSICS_HZ
+    frame_hz: int = FRAME_HZ
 
     def __post_init__(self) -> None:
         if self.n_per_team < 1:
@@ -113,8 +119,8 @@ def make_game_config(
     latency: str | LatencyConfig = "paper",
     vision: str | VisionConfig = "paper",
     referee: RefereeConfig | None = _DEFAULT_REFEREE,
-    physics_hz: int = 120,
-    frame_hz: int = 30,
+    physics_hz: int = PHYSICS_HZ,
+    frame_hz: int = FRAME_HZ,
 ) -> GameConfig:
     """A ``GameConfig`` from the env keyword arguments (names of presets or configs);
     ``referee=None`` plays without one (single-robot tasks)."""
@@ -164,6 +170,8 @@ class SoccerGame:
             self.substeps,
             min_capacity=self.history_frames,
         )
+        # Rows of ``commands_in_flight``: the most commands that can wait at a frame's start.
+        self.in_flight_rows = self.commands.max_in_flight
         self.camera = Camera(self.n, config.vision, config.frame_hz)
         self.vision = VisionLine(self.n, config.latency.vision_frames)
         self.referee = (
@@ -311,24 +319,37 @@ class SoccerGame:
     def time_up(self) -> bool:
         return self.referee is not None and self.referee.time_up(self.time_s)
 
-    def commands_in_flight(self, robot: int) -> dict[str, np.ndarray]:
-        """What robot ``robot`` has been sent but does not execute yet, oldest first, in SI:
-        ``body_velocity`` (k, 3) robot frame (m/s, rad/s), ``kick_speed`` (k,) m/s,
-        ``dribble`` (k,) bool, ``time_to_act_s`` (k,)."""
-        line = self.commands
-        order = line._oldest_first[line.frame % line.capacity]
-        eff = line._eff[order, robot]
-        start = line.frame * line.substeps
-        waiting = eff > start
-        rows = line._buf[order[waiting], robot]  # (k, ROW_WIDTH), a new array
-        return {
-            "body_velocity": rows[:, _BODY],
-            "kick_speed": rows[:, _KICK],
-            "dribble": rows[:, _DRIBBLE] > 0.0,
-            "time_to_act_s": (eff[waiting] - start) * line.physics_dt,
-        }
+    def commands_in_flight(
+        self, robot: int | None = None
+    ) -> list[dict[str, Any]] | dict[str, Any]:
+        """What each robot has been sent but does not execute yet, one dict per robot (or
+        robot ``robot``'s only), oldest first, in SI, in ``in_flight_rows`` (L) fixed rows
+        (fixed shapes: vector envs batch infos): ``body_velocity`` (L, 3) robot frame (m/s,
+        rad/s), ``kick_speed`` (L,) m/s, ``dribble`` (L,) bool, ``time_to_act_s`` (L,) and
+        ``count``, the rows in use. The rows from ``count`` on are empty: a zero command that
+        never acts (``time_to_act_s`` inf), so a reader that integrates every row until it
+        acts gets the same answer. New arrays on every call (the dicts hold views of them)."""
+        rows, wait, count = self.commands.waiting(self.in_flight_rows)
+        if robot is not None:
+            rows, wait, count = rows[robot, None], wait[robot, None], count[robot, None]
+        # Iterating an array gives its rows as views: one pass for all robots.
+        flights = [
+            {
+                "body_velocity": body,
+                "kick_speed": kick,
+                "dribble": dribble,
+                "time_to_act_s": time_to_act,
+                "count": k,
+            }
+            for body, kick, dribble, time_to_act, k in zip(
+                rows[..., _BODY], rows[..., _KICK], rows[..., _DRIBBLE] > 0.0, wait, count,
+                strict=True,
+            )
+        ]
+        return flights if robot is None else flights[0]
 
     def close(self) -> None:
         if not self._closed:
             self._closed = True
             self.world.close()
+

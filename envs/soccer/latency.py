@@ -159,6 +159,11 @@ class CommandLine:
         self._delay_sub = config.command_delay_s / self.physics_dt - _EPS
         self._jitter_sub = config.jitter_s / self.physics_dt
         self.max_frames_in_flight = config.command_frames(self.physics_dt, self.substeps)
+        # At most this many commands wait at the start of a frame: the one sent at frame j acts
+        # at substep <= j S + high, so it still waits at (k + 1) S, after frame k, only if
+        # j > k + 1 - high / S; that holds for ceil(high / S) - 1 frames j <= k.
+        high = config.command_substeps(self.physics_dt)[1]
+        self.max_in_flight = max(-(-high // self.substeps) - 1, 0)
         # The newest command that already acts is at most max_frames_in_flight + 1 frames old.
         # ``min_capacity`` keeps a longer history of sent commands for the observations.
         self.capacity = max(self.max_frames_in_flight + 2, int(min_capacity))
@@ -241,6 +246,37 @@ class CommandLine:
         # Slots of frames before the first are the zero commands ``reset`` left there.
         order = self._oldest_first[self.frame % self.capacity]
         return self._buf[order[self.capacity - frames :]]
+
+    def waiting(self, rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The commands sent but not acting at the start of the current frame, per robot,
+        oldest first, in ``rows`` fixed rows (at least ``max_in_flight``; fixed shapes batch).
+
+        Returns ``(commands (n, rows, width), wait_s (n, rows), count (n,))``, new arrays; the
+        rows from ``count[i]`` on are empty: zero commands that never act (``wait_s`` inf).
+        """
+        if not self.max_in_flight <= rows <= self.capacity:
+            raise ValueError(
+                f"rows must lie in {self.max_in_flight}..{self.capacity}, got {rows}"
+            )
+        start = self.frame * self.substeps
+        cap = self.capacity
+        # The ``rows`` newest slots, oldest first. Arrivals grow with the issue index (the link
+        # keeps its order), so the waiting commands are the newest ones: a robot's last
+        # ``count`` of these rows.
+        newest = self._oldest_first[self.frame % cap][cap - rows :]
+        eff = self._eff[newest]  # (rows, n)
+        count = _add_reduce(eff > start, 0, np.intp)
+        commands = self._buf[newest].transpose(1, 0, 2)  # (n, rows, width), a new array
+        wait = (eff.T - start) * self.physics_dt
+        if rows == 0 or count.min() == rows:  # every row in use: the usual case
+            return commands, wait, count
+        for robot in np.flatnonzero(count < rows).tolist():  # early frames, other configs
+            k = int(count[robot])
+            commands[robot, :k] = commands[robot, rows - k :].copy()
+            wait[robot, :k] = wait[robot, rows - k :].copy()
+            commands[robot, k:] = 0.0
+            wait[robot, k:] = np.inf
+        return commands, wait, count
 
     def in_flight(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Commands sent but not yet acting at the start of the current frame.

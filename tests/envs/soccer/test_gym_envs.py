@@ -69,12 +69,14 @@ def test_single_robot_info_for_baselines(env_id: str) -> None:
         assert info["encoders"]["wheel_speeds"].shape == (3,)
         assert info["encoders"]["ticks"].dtype.kind == "i"
         flight = info["commands_in_flight"]
-        # Paper latency: the last commands (0.3 x max_speed forward) are still in flight.
-        assert len(flight["body_velocity"]) >= 2
+        # Paper latency: the last two commands (0.3 x max_speed forward) are still in flight,
+        # in the two fixed rows (80 ms + up to 8 ms jitter: 10 or 11 substeps of 4 a frame).
+        assert env.unwrapped.game.in_flight_rows == 2 and flight["count"] == 2
+        assert flight["body_velocity"].shape == (2, 3) and flight["time_to_act_s"].shape == (2,)
         np.testing.assert_allclose(
-            flight["body_velocity"][-1], [0.3 * env.unwrapped.config.robot.max_speed, 0.0, 0.0]
+            flight["body_velocity"], [[0.3 * env.unwrapped.config.robot.max_speed, 0.0, 0.0]] * 2
         )
-        assert np.all(np.diff(flight["time_to_act_s"]) > 0)  # oldest first
+        assert 0.0 < flight["time_to_act_s"][0] < flight["time_to_act_s"][1] <= 0.088 + 1e-9
         assert info["truth"]["pose"].shape == (3,)
         assert info["target"]
         cfg = env.unwrapped.config
@@ -307,3 +309,32 @@ def test_many_envs_leak_no_pybullet_connection() -> None:
         env.close()
     assert max(ids) <= first_id + 1  # freed ids are reused: nothing accumulates
     assert not p.isConnected(physicsClientId=ids[-1])
+
+
+@pytest.mark.parametrize("env_id", [i for i, _ in SOCCER_IDS[:3]])
+def test_single_robot_own_part_is_the_5v5_observations_own_part(env_id: str) -> None:
+    from mavsoccer.envs.soccer.observation import SoccerObservation
+
+    env = gym.make(env_id)
+    try:
+        u = env.unwrapped
+        builder = SoccerObservation(u.config.n_per_team, u.history, u.scales)
+        for key in ("self", "encoders", "commands"):
+            assert u.observation_layout[key] == builder.layout[key]
+        own = u.observation_layout["task"].start
+        assert u.observation_layout["task"].stop == env.observation_space.shape[0]
+        obs, _ = env.reset(seed=2)
+        rng = np.random.default_rng(2)
+        for _ in range(12):
+            obs, *_ = env.step(rng.uniform(-1, 1, 3).astype(np.float32))
+            report, game = u.game.vision.delayed(), u.game
+            five = builder.build(report.robots, report.robot_velocities, report.robot_age,
+                                 report.ball, report.ball_velocity, float(report.ball_age[0]),
+                                 game.encoder_speeds, game.commands.history(u.history), 1.0)
+            np.testing.assert_array_equal(obs[:own], five[0, :own])  # the same values, exactly
+        # The encoders' part is rounded once to float32 (from the float64 product).
+        expected = (game.encoder_speeds[0] * (1.0 / u.scales.max_wheel_speed)).astype(np.float32)
+        np.testing.assert_array_equal(obs[u.observation_layout["encoders"]],
+                                      np.clip(expected, -2.0, 2.0))
+    finally:
+        env.close()
