@@ -88,8 +88,12 @@ class RobotConfig:
     max_acceleration: float = 4.0
     # grSim / rSim WheelTangentFriction 0.8 (reference/soccer.md s2.7, s3.1).
     carpet_mu: float = 0.8
-    # Rollers across the wheel, viscous, N s/m per wheel. derived: equals grSim/rSim's
-    # WheelPerpendicularFriction 0.05 (Coulomb) on a wheel's 4.9 N load at 1 m/s sideways.
+    # The passive rollers' friction across the wheel (the chapter: omni wheels have "almost-
+    # vanishing friction perpendicular" to their rolling direction, Pruter et al. 2007, Sect.
+    # 2.1): Coulomb, mu_r N per wheel, with grSim/rSim's WheelPerpendicularFriction 0.05
+    # (rSim sslconfig.h; grSim uses the same value), plus a viscous part from the rollers'
+    # bearings, N s/m per wheel (derived: the Coulomb part's force on a 4.9 N load at 1 m/s).
+    roller_friction: float = 0.05
     roller_damping: float = 0.25
     # derived: low-slung motors and battery; used for the load transfer under acceleration.
     com_height: float = 0.05
@@ -161,50 +165,80 @@ class VariationConfig:
       acceleration (as does the load transfer of the acceleration itself, RobotConfig
       .com_height). This model is very sensitive to it: with offsets of a few mm, robots spin
       out in some directions under a full-power start, which the chapter's robots did not.
+    * ``wheel_angle_std`` 3 degrees: the direction each wheel drives in, off the nominal
+      120-degree layout (the motor mount's angle on a hand-built frame, 4 mm across a 76 mm
+      flange, and the wheel's own wobble on its hub). The chapter's drive is three wheels "at an
+      angle of 120 degrees to one another" whose "specific orientation ... requires advanced
+      controllers" (Pruter et al. 2007, Sect. 2.1, Fig. 2); a wheel off that angle drives the
+      robot off the commanded direction and turns it, at rates that are repeatable functions
+      of phi and proportional to the speed: the systematic drift of the chapter's Fig. 6,
+      which its hand-made rotation compensation and its Kohonen map cancel. Derived: the
+      spread is chosen so that this drift is a few degrees over the chapter's 1 m (the
+      ``soccer-drift`` reproduction); kinematically, 3 degrees gives a median turn of about
+      25 deg/s at 1 m/s.
+    * ``roller_friction_std`` 30 %: the rollers' friction across each wheel (bearings, dirt,
+      wear) differs more between wheels than the rubber's grip. It acts while a wheel slides
+      (a hard start), so that the drift of a start grows with speed.
     """
 
     wheel_radius_std: float = 0.005
     motor_gain_std: float = 0.05
     mu_std: float = 0.04
     com_offset_std: float = 0.0005
+    wheel_angle_std: float = math.radians(3.0)
+    roller_friction_std: float = 0.3
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"VariationConfig.{f.name} must be finite and >= 0")
-        for key in ("wheel_radius_std", "motor_gain_std", "mu_std"):
+        for key in ("wheel_radius_std", "motor_gain_std", "mu_std", "roller_friction_std"):
             if 3 * getattr(self, key) >= 0.9:
                 raise ValueError(f"VariationConfig.{key} must be below 0.3 (factors stay > 0)")
 
     @classmethod
     def none(cls) -> VariationConfig:
         """Ideal, identical robots: every factor 1, no CoM offset."""
-        return cls(wheel_radius_std=0.0, motor_gain_std=0.0, mu_std=0.0, com_offset_std=0.0)
+        return cls(wheel_radius_std=0.0, motor_gain_std=0.0, mu_std=0.0, com_offset_std=0.0,
+                   wheel_angle_std=0.0, roller_friction_std=0.0)
 
 
 @dataclass(frozen=True)
 class RobotVariation:
     """The drawn differences of n robots: factors on the nominal values, per wheel (n, 3),
-    and the centre-of-mass offset in the robot frame (n, 2), m."""
+    the centre-of-mass offset in the robot frame (n, 2), m, and each wheel's mounting-angle
+    error (n, 3), rad (positive: the axle turned counter-clockwise)."""
 
     wheel_radius: np.ndarray = field(repr=False)
     motor_gain: np.ndarray = field(repr=False)
     mu: np.ndarray = field(repr=False)
     com_offset: np.ndarray = field(repr=False)
+    wheel_angle: np.ndarray = field(default=None, repr=False)
+    roller_friction: np.ndarray = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        n = self.wheel_radius.shape[0]
+        if self.wheel_angle is None:
+            object.__setattr__(self, "wheel_angle", np.zeros((n, 3)))
+        if self.roller_friction is None:
+            object.__setattr__(self, "roller_friction", np.ones((n, 3)))
 
     @classmethod
     def identical(cls, n: int) -> RobotVariation:
         ones = np.ones((n, 3))
-        return cls(ones, ones.copy(), ones.copy(), np.zeros((n, 2)))
+        return cls(ones, ones.copy(), ones.copy(), np.zeros((n, 2)), np.zeros((n, 3)),
+                   ones.copy())
 
 
 def draw_variation(variation: VariationConfig, n: int, rng: np.random.Generator,
                    config: RobotConfig | None = None) -> RobotVariation:
-    """Draw ``n`` robots' differences. Always consumes 11 n standard normals from ``rng`` in
+    """Draw ``n`` robots' differences. Always consumes 17 n standard normals from ``rng`` in
     the same order, so that the spreads scale the same draws (a robot stays "the same robot"
-    when only a spread changes)."""
+    when only a spread changes): 11 n for radii, gains, grip and CoM, then 6 n for the
+    mounting angles and the rollers' friction."""
     z = np.clip(rng.standard_normal((n, 11)), -3.0, 3.0)
+    extra = np.clip(rng.standard_normal((n, 6)), -3.0, 3.0)
     offset = variation.com_offset_std * z[:, 9:11]
     if config is not None:
         # The CoM must stay inside the wheel triangle's inscribed circle (radius R/2), or a
@@ -217,6 +251,8 @@ def draw_variation(variation: VariationConfig, n: int, rng: np.random.Generator,
         motor_gain=1.0 + variation.motor_gain_std * z[:, 3:6],
         mu=1.0 + variation.mu_std * z[:, 6:9],
         com_offset=offset,
+        wheel_angle=variation.wheel_angle_std * extra[:, 0:3],
+        roller_friction=1.0 + variation.roller_friction_std * extra[:, 3:6],
     )
 
 

@@ -25,6 +25,7 @@ import numpy as np
 
 from mavsoccer.envs.soccer.bodies import BallConfig
 from mavsoccer.envs.soccer.drive import RobotConfig
+from mavsoccer.envs.soccer.traction import HEAD_C, HEAD_S, X, Y
 
 __all__ = ["KICK_ZONE_INSIDE", "BallHandling"]
 
@@ -63,14 +64,13 @@ class BallHandling:
             new_speed = speed - self.roll_step
         return new_speed / speed if new_speed > 0.0 else 0.0
 
-    def act(self, requests, positions: list, headings: np.ndarray, ball_position,
-            velocities: list, spins: list, vx: float, vy: float, now: float,
-            reacted: list[int]):
+    def act(self, requests, body: np.ndarray, ball_position, velocities: list, vx: float,
+            vy: float, now: float, reacted: list[int]):
         """Kicker and dribbler for ``requests`` (robot, kick speed, dribbler on), with the
-        robots' ``positions`` (a list of n complex x + i y) and ``headings`` (n,) e^{i heading}
-        and the ball at ``ball_position`` moving at (vx, vy). Returns the ball's new planar
-        velocity, whether it changed and whether it was kicked; the robots' velocities in
-        ``velocities`` (vx0, vy0, vx1, ...) and ``spins`` (omega) get the reaction, and their
+        robots' state ``body`` (traction.TractionModel.body: position and heading at the start
+        of the step) and the ball at ``ball_position`` moving at (vx, vy). Returns the ball's
+        new planar velocity, whether it changed and whether it was kicked; the robots'
+        velocities in ``velocities`` (vx0, vy0, omega0, vx1, ...) get the reaction, and their
         indices go into ``reacted``."""
         robot = self.robot
         bx, by = ball_position[0], ball_position[1]
@@ -83,19 +83,18 @@ class BallHandling:
         touched = False
         kicked = -1
         for i, kick_speed, wants_dribble in requests:
-            position = positions[i]
-            dx, dy = bx - position.real, by - position.imag
+            x, y = float(body[i, X]), float(body[i, Y])
+            dx, dy = bx - x, by - y
             if dx * dx + dy * dy > near_sq:
                 continue
-            x, y = position.real, position.imag
-            heading = complex(headings[i])
-            c, s = heading.real, heading.imag
+            c, s = float(body[i, HEAD_C]), float(body[i, HEAD_S])
             front, side = c * dx + s * dy, c * dy - s * dx
             if abs(front - centre) > half_depth or abs(side) > half_width:
                 continue
             # Velocity of the robot's surface point under the ball.
-            point_vx = velocities[2 * i] - spins[i] * dy
-            point_vy = velocities[2 * i + 1] + spins[i] * dx
+            spin = velocities[3 * i + 2]
+            point_vx = velocities[3 * i] - spin * dy
+            point_vy = velocities[3 * i + 1] + spin * dx
             if kick_speed > 0.0 and kicked < 0 and self.ready_at[i] <= now + 1e-12:
                 new_vx = point_vx + kick_speed * c
                 new_vy = point_vy + kick_speed * s
@@ -125,9 +124,9 @@ class BallHandling:
                 continue
             # The reaction on the robot, at the ball's contact.
             px, py = ball_mass * (new_vx - vx), ball_mass * (new_vy - vy)
-            velocities[2 * i] -= px / mass
-            velocities[2 * i + 1] -= py / mass
-            spins[i] -= (dx * py - dy * px) / inertia
+            velocities[3 * i] -= px / mass
+            velocities[3 * i + 1] -= py / mass
+            velocities[3 * i + 2] -= (dx * py - dy * px) / inertia
             reacted.append(i)
             vx, vy = new_vx, new_vy
             touched = True

@@ -41,6 +41,7 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
+from mavsoccer.envs.soccer.copying import CopyableEnv
 from mavsoccer.envs.soccer.game import ACTION_DIM, SoccerGame, make_game_config
 from mavsoccer.envs.soccer.observation import ObservationScales, SoccerObservation
 from mavsoccer.envs.soccer.referee import (
@@ -118,7 +119,7 @@ def validate_actions(
     out[rows] = stacked
 
 
-class SoccerParallelEnv(ParallelEnv):
+class SoccerParallelEnv(CopyableEnv, ParallelEnv):
     """Five against five (by default), ten agents acting at 30 Hz."""
 
     metadata = {

@@ -47,6 +47,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from mavsoccer.envs.soccer.copying import CopyableEnv
 from mavsoccer.envs.soccer.game import ACTION_DIM, GameConfig, SoccerGame, make_game_config
 from mavsoccer.envs.soccer.observation import OBS_BOUND, ObservationScales
 
@@ -55,7 +56,7 @@ __all__ = ["SingleRobotEnv"]
 OWN_DIM_BASE = 11  # pose 7 + age 1 + encoders 3
 
 
-class SingleRobotEnv(gym.Env):
+class SingleRobotEnv(CopyableEnv, gym.Env):
     """Base class: subclasses define ``task_dim``, ``_task_reset``, ``_task_features`` and
     ``_task_step``, and fill ``self.target``."""
 

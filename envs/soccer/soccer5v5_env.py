@@ -13,6 +13,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from mavsoccer.envs.soccer.copying import CopyableEnv
 from mavsoccer.envs.soccer.game import ACTION_DIM
 from mavsoccer.envs.soccer.parallel import SoccerParallelEnv
 
@@ -22,7 +23,7 @@ __all__ = ["OmniSoccer5v5Env", "OpponentFn"]
 OpponentFn = Callable[[np.ndarray, dict], np.ndarray]
 
 
-class OmniSoccer5v5Env(gym.Env):
+class OmniSoccer5v5Env(CopyableEnv, gym.Env):
     """One team (``team``, default blue) of the 5v5 game; the other team is ``opponent``.
 
     ### Action space

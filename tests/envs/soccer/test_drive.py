@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from mavsoccer.envs.soccer import traction
 from mavsoccer.envs.soccer.drive import (
     GRAVITY,
     RobotConfig,
@@ -104,31 +105,33 @@ def test_variation_draws_are_seeded_and_none_is_identical_robots():
 
 def _drive_free_body(model: TractionModel, setpoints: np.ndarray, seconds: float,
                      dt: float):
-    """Integrate a robot body with no contacts in numpy (robot frame, no turning: the
-    commands here have no spin), with the model's firmware ramp. Returns the body
-    velocities (steps, n, 3) and the body's travel (n, 2) with the rims' travel (n, 3)."""
+    """Integrate robot bodies with no contacts, in the robot frame (``traction.drive_step``
+    without the world's frame rotation; the commands here have no spin). Returns the body
+    velocities (steps, n, 3) and the bodies' travel (n, 2) with the rims' travel (n, 3)."""
     velocities = []
     travel = np.zeros((model.n, 2))
-    body = np.zeros((3, model.n))
+    out = np.zeros(3 * model.n)
     for _ in range(int(round(seconds / dt))):
-        model.body_in[...] = body
-        model.command = model.ramp_one(setpoints.T)
-        body = model.step().copy()
-        velocities.append(body.T.copy())
-        travel += body[0:2].T * dt
+        traction.drive_step(model.matrices, model.params, model.wheels, model.body, setpoints,
+                            out, model.constants)
+        body = out.reshape(-1, 3)
+        model.body[:, traction.UX:traction.UY + 1] = body[:, 0:2]
+        model.body[:, traction.OMEGA] = body[:, 2]
+        velocities.append(body.copy())
+        travel += body[:, 0:2] * dt
     return np.array(velocities), travel, model.rim_travel.T * dt
 
 
 def test_ideal_wheels_reach_the_commanded_velocity_within_one_percent_without_pybullet():
     dt = 1 / 120
-    variation = RobotVariation.identical(3)
-    model = TractionModel(CONFIG, variation, dt)
+    model = TractionModel(CONFIG, RobotVariation.identical(3), dt)
     commands = np.array([[0.8, 0.0, 0.0], [0.0, -1.2, 0.0], [0.6, 0.6, 0.0]])
     velocities, _, _ = _drive_free_body(model, body_to_wheel_speeds(commands, CONFIG), 2.0, dt)
     final = velocities[-1]
     np.testing.assert_allclose(final[:, :2], commands[:, :2],
                                atol=0.01 * np.abs(commands[:, :2]).max())
-    assert np.all(np.abs(model.impulses) < np.abs(model._l0))  # gripping, not sliding
+    grip = model.params[:, traction.GRIP].T
+    assert np.all(np.abs(model.impulses) < 0.9 * grip)  # gripping, not sliding
 
 
 def test_traction_never_exceeds_mu_n_and_a_hard_start_slips():
@@ -140,13 +143,13 @@ def test_traction_never_exceeds_mu_n_and_a_hard_start_slips():
     setpoints = body_to_wheel_speeds(np.array([[3.0, 0.0, 0.0]]), config)
     angles = np.asarray(config.wheel_angles)
     rolling = np.stack([-np.sin(angles), np.cos(angles)], axis=1)  # t_i
-    body = np.zeros((3, 1))
+    out = np.zeros(3)
     previous = np.zeros(3)
     saturated = 0
     for _ in range(60):
-        model.body_in[...] = body
-        model.command = model.ramp_one(setpoints.T)
-        body = model.step().copy()
+        traction.drive_step(model.matrices, model.params, model.wheels, model.body, setpoints,
+                            out, model.constants)
+        model.body[0, [traction.UX, traction.UY, traction.OMEGA]] = out
         forces = model.impulses[:, 0] / dt
         acceleration = (previous / dt) @ rolling / config.mass
         loads = wheel_normal_loads(config, np.zeros((1, 2)), acceleration[None])[0]
@@ -161,81 +164,130 @@ def test_traction_never_exceeds_mu_n_and_a_hard_start_slips():
     assert np.abs(rims[0, :2]).min() > 1.05 * ground
 
 
-class _ReferenceDrive:
-    """The traction model's documented step (module docstring, steps 2-6) as plain per-wheel
-    array arithmetic, one robot per column: what the block-diagonal products must equal."""
+def _reference_step(config: RobotConfig, variation: RobotVariation, dt: float, k: int,
+                    state: dict, setpoint: np.ndarray) -> np.ndarray:
+    """The traction module docstring's steps 0-7 for robot ``k``, written out with numpy from
+    the configs alone (independent of ``traction.robot_matrices``). ``state`` holds the
+    robot's command, rims, integral, impulses (3,) and body velocity q (3,), updated in
+    place; returns q'."""
+    m, j, big_r = config.mass, config.wheel_inertia, config.wheel_distance
+    a = np.asarray(config.wheel_angles) + variation.wheel_angle[k]
+    delta = variation.wheel_angle[k]
+    g_rows = np.stack([-np.sin(a), np.cos(a), big_r * np.cos(delta)], axis=1)
+    d_rows = np.stack([np.cos(a), np.sin(a), big_r * np.sin(delta)], axis=1)
+    m_inv = np.diag([1 / m, 1 / m, 1 / config.inertia])
+    r = config.wheel_radius * variation.wheel_radius[k]
+    kp = config.motor_gain * variation.motor_gain[k]
+    ki = config.motor_integral_gain * variation.motor_gain[k]
+    tau_max = config.motor_torque_limit * variation.motor_gain[k]
+    j_eff = j + kp * dt
+    weight_share = m * GRAVITY / 3
+    # 0. ramp
+    change = setpoint - state["command"]
+    largest = np.abs(change).max()
+    ramp_step = config.max_acceleration / config.wheel_radius * dt
+    state["command"] = (setpoint.copy() if largest <= ramp_step
+                        else state["command"] + change * ramp_step / largest)
+    # 1. loads: the share of m g / 3 with the CoM offset and the last traction's acceleration
+    acceleration = (state["impulses"] @ g_rows[:, :2]) / (m * dt)
+    loads = wheel_normal_loads(config, variation.com_offset[k][None], acceleration[None])[0]
+    share = loads / weight_share
+    # 2. rollers
+    q = state["q"]
+    s = d_rows @ q
+    bound = (config.roller_friction * variation.roller_friction[k] * loads * dt
+             + config.roller_damping * dt * np.abs(s))
+    lam = -np.clip((m / 3) * s, -bound, bound)
+    q_f = q + m_inv @ d_rows.T @ lam
+    # 3. motor's free rim speed
+    c = r * state["command"]
+    e = c - state["rims"]
+    keep = j / j_eff
+    free = c - keep * e + state["integral"]
+    # 4. traction
+    a_mat = g_rows @ m_inv @ g_rows.T + np.diag(r**2 / j_eff)
+    stick = np.linalg.solve(a_mat, free - g_rows @ q_f)
+    limit = config.carpet_mu * variation.mu[k] * weight_share * share * dt
+    impulse = np.clip(stick, -limit, limit)
+    state["slid"] = bool(np.any(np.abs(stick) > limit))
+    # 5. torque limit
+    asked = (kp * dt / j_eff) * e + (kp * r**2 * dt / (j * j_eff)) * impulse + state["integral"]
+    rise_max = tau_max * r * dt / j
+    rise = np.clip(asked, -rise_max, rise_max)
+    state["torque_limited"] = bool(np.any(np.abs(asked) > rise_max))
+    # 6. rims and integral
+    rims = state["rims"] + rise - (r**2 / j) * impulse
+    state["integral"] = (state["integral"] - keep * (asked - rise)
+                         + (ki * dt**2 / j_eff) * (c - rims))
+    state["rims"], state["impulses"] = rims, impulse
+    # 7. body
+    state["q"] = q_f + m_inv @ g_rows.T @ impulse
+    return state["q"]
 
-    def __init__(self, config: RobotConfig, variation: RobotVariation, dt: float) -> None:
-        from mavsoccer.envs.soccer.drive import wheel_jacobian
 
-        m, j, r0 = config.mass, config.wheel_inertia, config.wheel_radius
-        g_mat = wheel_jacobian(config)
-        m_inv = np.diag([1.0 / m, 1.0 / m, 1.0 / config.inertia])
-        a = np.asarray(config.wheel_angles, dtype=float)
-        d_lat = np.stack([np.cos(a), np.sin(a), np.zeros(3)], axis=1)
-        self.lat = np.eye(3) - config.roller_damping * dt * (m_inv @ d_lat.T @ d_lat)
-        a_mat = g_mat @ m_inv @ g_mat.T + (r0**2 / (j + config.motor_gain * dt)) * np.eye(3)
-        self.a_inv, self.g, self.push = np.linalg.inv(a_mat), g_mat, m_inv @ g_mat.T
-        self.load = -(2 * config.com_height / (config.wheel_distance * GRAVITY * m * dt)) * (
-            d_lat[:, :2] @ g_mat[:, :2].T)
-        self.r = (r0 * variation.wheel_radius).T
-        kp = config.motor_gain * variation.motor_gain.T
-        j_eff = j + kp * dt
-        self.keep, self.j, self.kp, self.j_eff, self.dt = j / j_eff, j, kp, j_eff, dt
-        self.ki = config.motor_integral_gain * variation.motor_gain.T
-        self.tau = config.motor_torque_limit * variation.motor_gain.T
-        self.f0 = (1.0 + (2.0 / config.wheel_distance) * (variation.com_offset
-                                                          @ d_lat[:, :2].T)).T
-        self.l0 = (config.carpet_mu * variation.mu * (m * GRAVITY / 3) * dt).T
-        n = variation.wheel_radius.shape[0]
-        self.rims, self.integral, self.impulses = (np.zeros((3, n)) for _ in range(3))
-
-    def step(self, body: np.ndarray, wheel_command: np.ndarray) -> np.ndarray:
-        dt, r = self.dt, self.r
-        c = wheel_command * r
-        error = c - self.rims
-        free = c - self.keep * error + self.integral  # the loop's free rim speed
-        stick = self.a_inv @ (free - self.g @ (self.lat @ body))  # zero slip at the end
-        limit = np.maximum(self.l0 * (self.f0 + self.load @ self.impulses), 0.0)
-        impulse = np.clip(stick, -limit, limit)
-        asked = (self.kp * dt / self.j_eff) * error + (
-            self.kp * r * r * dt / (self.j * self.j_eff)) * impulse + self.integral
-        rise_max = self.tau * r * dt / self.j
-        rise = np.clip(asked, -rise_max, rise_max)
-        rims = rise - (r * r / self.j) * impulse + self.rims
-        self.integral = (self.integral - self.keep * (asked - rise)
-                         + (self.ki * dt * dt / self.j_eff) * (c - rims))
-        self.rims, self.impulses = rims, impulse
-        return self.lat @ body + self.push @ impulse
-
-
-@pytest.mark.parametrize("n", [2, 10])
-def test_the_drive_products_equal_the_per_wheel_equations(n):
-    """The model's two block-diagonal products (every robot's own radii, gains, grip and CoM
-    folded in) give what the per-wheel equations give, step after step, through slip, the
-    torque limit and the integral term, for robots that all differ."""
+@pytest.mark.parametrize("n", [1, 6])
+def test_the_compiled_step_equals_a_straightforward_evaluation_over_random_states(n):
+    """``traction.drive_step`` against ``_reference_step`` (numpy, from the configs): random
+    robots (every variation wider than the default, CoM offsets of a few mm), random states
+    (wheel commands, rim speeds, integral terms, last impulses, body velocities) and random
+    set-points, then a run of steps through slip, the torque limit and the rollers' Coulomb
+    friction, with random pushes between the steps as a contact would give."""
     dt = 1 / 120
-    # A fast ramp and a weaker motor, so that both the carpet's bound and the torque limit act.
-    config = replace(CONFIG, max_acceleration=50.0, motor_torque_limit=0.12)
-    variation = draw_variation(replace(VariationConfig(), com_offset_std=0.003), n,
-                               np.random.default_rng(n), config)
+    config = replace(CONFIG, max_acceleration=30.0, motor_torque_limit=0.12,
+                     roller_friction=0.2)
+    spreads = replace(VariationConfig(), com_offset_std=0.003, wheel_angle_std=0.05,
+                      roller_friction_std=0.25)
+    variation = draw_variation(spreads, n, np.random.default_rng(10 + n), config)
     model = TractionModel(config, variation, dt)
-    reference = _ReferenceDrive(config, variation, dt)
-    rng = np.random.default_rng(1)
-    body = np.zeros((3, n))
-    saturated = clipped = 0
-    for k in range(240):
-        if k % 40 == 0:
-            setpoints = rng.uniform(-config.max_wheel_speed, config.max_wheel_speed, (3, n))
-        model.body_in[...] = body
-        model.advance_ramp(setpoints)
-        command = model.wheel_command.copy()
-        new = model.step().copy()
-        expected = reference.step(body, command)
-        np.testing.assert_allclose(new, expected, rtol=1e-9, atol=1e-12)
-        np.testing.assert_allclose(model.rim_speeds, reference.rims, rtol=1e-9, atol=1e-12)
-        np.testing.assert_allclose(model.impulses, reference.impulses, rtol=1e-9, atol=1e-15)
-        saturated += int(np.any(np.abs(reference.impulses) >= 0.999 * reference.l0))
-        clipped += int(np.any(np.abs(model._rises) >= 0.999 * model._rise_max))
-        body = new + rng.normal(0.0, 0.01, (3, n))  # as if a contact had pushed the robots
-    assert saturated > 10 and clipped > 10  # the clips were exercised
+    rng = np.random.default_rng(n)
+    states = []
+    for k in range(n):
+        state = {"command": rng.uniform(-100, 100, 3), "rims": rng.uniform(-2.5, 2.5, 3),
+                 "integral": rng.normal(0.0, 0.02, 3), "impulses": rng.normal(0.0, 0.02, 3),
+                 "q": np.array([*rng.uniform(-2, 2, 2), rng.uniform(-5, 5)])}
+        model.wheels[k, traction.COMMAND] = state["command"]
+        model.wheels[k, traction.RIM] = state["rims"]
+        model.wheels[k, traction.INTEGRAL] = state["integral"]
+        model.wheels[k, traction.IMPULSE] = state["impulses"]
+        model.body[k, [traction.UX, traction.UY, traction.OMEGA]] = state["q"]
+        states.append(state)
+    out = np.zeros(3 * n)
+    slid = limited = 0
+    for step in range(200):
+        if step % 25 == 0:
+            setpoints = rng.uniform(-config.max_wheel_speed, config.max_wheel_speed, (n, 3))
+        traction.drive_step(model.matrices, model.params, model.wheels, model.body, setpoints,
+                            out, model.constants)
+        for k, state in enumerate(states):
+            expected = _reference_step(config, variation, dt, k, state, setpoints[k])
+            np.testing.assert_allclose(out[3 * k:3 * k + 3], expected, rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(model.wheels[k, traction.RIM], state["rims"], rtol=1e-9,
+                                       atol=1e-12)
+            np.testing.assert_allclose(model.wheels[k, traction.INTEGRAL], state["integral"],
+                                       rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(model.wheels[k, traction.IMPULSE], state["impulses"],
+                                       rtol=1e-9, atol=1e-15)
+            slid += state["slid"]
+            limited += state["torque_limited"]
+            push = rng.normal(0.0, 0.05, 3)  # as if a contact had pushed the robot
+            state["q"] = state["q"] + push
+            model.body[k, [traction.UX, traction.UY, traction.OMEGA]] = out[3 * k:3 * k + 3] + push
+    assert slid > 10 and limited > 10  # the clips were exercised
+
+
+def test_the_ramp_keeps_the_command_direction_and_lands_on_the_set_points():
+    dt = 1 / 120
+    model = TractionModel(CONFIG, RobotVariation.identical(2), dt)
+    setpoints = np.array([[60.0, -30.0, -30.0], [-10.0, 5.0, 2.0]])
+    step = CONFIG.max_acceleration / CONFIG.wheel_radius * dt
+    previous = model.wheel_command.T.copy()
+    for _ in range(60):
+        model.step(setpoints)
+        command = model.wheel_command.T
+        moved = command - previous
+        assert np.abs(moved).max() <= step * (1 + 1e-12)
+        for k in range(2):
+            if np.abs(moved[k]).max() > 0 and not np.array_equal(command[k], setpoints[k]):
+                np.testing.assert_allclose(np.cross(moved[k], setpoints[k]), 0.0, atol=1e-9)
+        previous = command.copy()
+    np.testing.assert_array_equal(model.wheel_command.T, setpoints)  # exactly, once reached

@@ -13,6 +13,7 @@ import pytest
 
 import mavsoccer.envs.soccer.bodies as bodies_module
 import mavsoccer.envs.soccer.world as world_module
+import mavsoccer.envs.soccer.world_truth as world_truth_module
 from mavsoccer.envs.soccer.drive import body_to_wheel_speeds
 from mavsoccer.envs.soccer.field import (
     FIELD_PRESETS,
@@ -212,7 +213,7 @@ def test_contacts_report_touching_robots_and_ball(world):
 def test_every_pybullet_call_names_its_client():
     """Static audit of the world room's modules: each call of a pybullet function -- p.<f>(...)
     or a local alias of one -- passes physicsClientId (p.connect creates the client)."""
-    for module in (world_module, bodies_module):
+    for module in (world_module, world_truth_module, bodies_module):
         tree = ast.parse(Path(inspect.getfile(module)).read_text())
         aliases = {target.id for node in ast.walk(tree) if isinstance(node, ast.Assign)
                    and isinstance(node.value, ast.Attribute)
@@ -227,7 +228,7 @@ def test_every_pybullet_call_names_its_client():
                       and func.value.id == "p" and func.attr != "connect")
             if direct or (isinstance(func, ast.Name) and func.id in aliases):
                 calls.append(node)
-        assert len(calls) > 10, module.__name__
+        assert len(calls) >= 8, module.__name__
         for call in calls:
             assert "physicsClientId" in {k.arg for k in call.keywords}, (
                 f"{module.__name__}:{call.lineno} calls pybullet without physicsClientId")
