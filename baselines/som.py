@@ -96,8 +96,10 @@ class KohonenMap1D:
         """Train on samples (direction phi_k [rad], target factors y_k) by the chapter's rule.
 
         ``directions`` (N,), ``factors`` (N, n_outputs). With ``init_labels`` each node's
-        label starts at the target of the sample nearest to it (ours; the chapter does not say
-        how labels start), otherwise the current labels are refined.
+        label starts at the samples' targets interpolated linearly in angle round the ring at
+        the node (so that a map with more nodes than samples starts smooth rather than in
+        steps; ours: the chapter does not say how labels start), otherwise the current labels
+        are refined.
         """
         phi = np.asarray(directions, dtype=float).reshape(-1) % TWO_PI
         y = np.asarray(factors, dtype=float).reshape(phi.size, self.n_outputs)
@@ -106,8 +108,11 @@ class KohonenMap1D:
         if not (np.all(np.isfinite(phi)) and np.all(np.isfinite(y))):
             raise ValueError("KohonenMap1D.fit: directions and factors must be finite")
         if init_labels:
-            nearest = np.abs(ring_difference(self.angles[:, None], phi[None, :])).argmin(axis=1)
-            self.labels = y[nearest].copy()
+            order = np.argsort(phi, kind="stable")
+            ring_phi = np.concatenate([phi[order] - TWO_PI, phi[order], phi[order] + TWO_PI])
+            ring_y = np.concatenate([y[order]] * 3)
+            self.labels = np.stack([np.interp(self.angles, ring_phi, ring_y[:, j])
+                                    for j in range(self.n_outputs)], axis=1)
         n = self.n_nodes
         angles, labels = self.angles, self.labels
         # Neighbourhood on the ring: offsets -1, 0, +1 with h = 0.5, 1, 0.5 (fewer nodes: the

@@ -1,114 +1,168 @@
 """Speed of the soccer envs with every effect on (latency lines with jitter, camera noise and
-dropouts, slip, referee), agent at 30 Hz, physics at 120 Hz (4 substeps per step).
+dropouts, slip, referee), agent at 30 Hz, physics at 120 Hz (4 substeps per step), side by side
+with rSoccer and with an older version of this code, in one run.
 
-Targets (issue 3): the 5v5 parallel env >= 1,500 env steps/s on one core with random actions;
-the single-robot tasks (OmniDrive, OmniGoTo) >= 4,000 steps/s.
+Targets (issue 9): the 5v5 parallel env >= 12x rSoccer's 5v5 simulated seconds per wall second
+(rSoccer 1.4 + rc-robosim 1.2, 5 + 5 robots, 40 Hz, through /work/shared/peers/peer_rates.py);
+the single-robot tasks >= 2x the rates of commit 0b16a48 on the same machine in the same run.
 
-Keys: ``soccer5v5_steps_per_s`` (the PettingZoo env), ``single_robot_steps_per_s`` (the slower
-of OmniDrive and OmniGoTo, through ``gym.make`` with its wrappers), detail keys per env, and the
-split of one 5v5 step into everything of the env room (measured with the world's substeps
-replaced by a no-op: ``soccer5v5_env_overhead_us_per_step``, budget ~350 us) and the rest, the
-world's four substeps (``soccer5v5_world_us_per_step``). Rates are on the process's CPU time
-(the fastest of a few timed runs). The single-robot rates include the episodes' resets (a
-world rebuilt from scratch, about 2 ms; OmniDrive's episodes are 90 steps).
+Every env runs in a worker process (bench/soccer_worker.py) that makes it, warms it up and
+times blocks of steps; blocks of the compared codes alternate (ours, peer, ours, ... or new,
+old, new, ...) and the figures are paired medians of the blocks' ratios. The first call's cost
+(numba compiling the drive, or loading it from its cache) is reported apart
+(``soccer_first_call_s``) and kept out of the rates. Rates are wall-clock steps per second (the
+peers' harness measures the wall clock too); with ``bench/run_all.py`` every process is pinned
+to one core.
+
+Keys: ``soccer5v5_steps_per_s`` and ``soccer5v5_sim_seconds_per_s`` (ours, median block),
+``rsoccer5v5_sim_seconds_per_s`` (the peer, median block), ``soccer5v5_ratio_to_rsoccer`` (paired
+median); ``omnidrive_steps_per_s``, ``omnigoto_steps_per_s``, ``omninavigate_steps_per_s``,
+``omnisoccer5v5_gym_steps_per_s`` and ``single_robot_steps_per_s`` (the slower of OmniDrive and
+OmniGoTo); with an old checkout, ``*_old_steps_per_s`` and ``*_speedup`` (paired medians) and
+``single_robot_speedup`` (the smaller of OmniDrive's and OmniGoTo's).
+
+The old code: a checkout of it, e.g. ``git worktree add /tmp/mavsoccer-0b16a48 0b16a48``, named
+by ``MAVSOCCER_BENCH_OLD_TREE`` (default that path); skipped, with a note, when absent. The peer:
+``~/.cache/mavsoccer-peers/bin/python`` (``MAVSOCCER_PEER_PYTHON``) and ``peer_rates.py``
+(``MAVSOCCER_PEER_RATES``); skipped, with a note, when absent.
 
     python bench/bench_soccer.py [--quick]
 """
 
 from __future__ import annotations
 
+import json
 import os
+import subprocess
 import sys
-import time
+import tempfile
+from pathlib import Path
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-
-def _best_rate(step, steps: int, repeats: int) -> float:
-    """Steps per second of the fastest of ``repeats`` timed runs of ``steps`` calls, on the
-    process's CPU time (one core; other processes on a shared machine disturb it less than
-    the wall clock)."""
-    best = 0.0
-    for _ in range(repeats):
-        start = time.process_time()
-        step(steps)
-        best = max(best, steps / (time.process_time() - start))
-    return best
+BENCH_DIR = Path(__file__).resolve().parent
+WORKER = BENCH_DIR / "soccer_worker.py"
+OLD_TREE = Path(os.environ.get("MAVSOCCER_BENCH_OLD_TREE", "/tmp/mavsoccer-0b16a48"))
+OLD_COMMIT = "0b16a48"
+PEER_PYTHON = Path(os.environ.get("MAVSOCCER_PEER_PYTHON",
+                                  Path.home() / ".cache/mavsoccer-peers/bin/python"))
+PEER_RATES = Path(os.environ.get("MAVSOCCER_PEER_RATES", "/work/shared/peers/peer_rates.py"))
+FRAME_S = 1 / 30  # one env step is one camera frame
+SINGLE = {"omnidrive": "mavsoccer/OmniDrive-v0", "omnigoto": "mavsoccer/OmniGoTo-v0",
+          "omninavigate": "mavsoccer/OmniNavigate-v0"}
 
 
-def bench_parallel(steps: int, repeats: int) -> tuple[float, float]:
-    from mavsoccer.envs.soccer import parallel_env
+class Worker:
+    """A soccer_worker.py process; ``python_path`` first on its path (an old checkout)."""
 
-    env = parallel_env(match_seconds=None)
-    env.reset(seed=0)
-    rng = np.random.default_rng(0)
-    pool = [
-        {a: rng.uniform(-1, 1, 5).astype(np.float32) for a in env.possible_agents}
-        for _ in range(256)
-    ]
+    def __init__(self, python_path: str | None = None) -> None:
+        env = dict(os.environ)
+        if python_path is not None:
+            env["PYTHONPATH"] = python_path + os.pathsep + env.get("PYTHONPATH", "")
+        self.process = subprocess.Popen(
+            [sys.executable, str(WORKER)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL, text=True, env=env, cwd=tempfile.gettempdir())
+        self.first_call: dict[str, float] = {}
 
-    def run(n: int) -> None:
-        for k in range(n):
-            env.step(pool[k % 256])
+    def rate(self, name: str, steps: int) -> float:
+        self.process.stdin.write(f"{name} {steps}\n")
+        self.process.stdin.flush()
+        line = self.process.stdout.readline()
+        if not line:
+            raise RuntimeError(f"the benchmark worker died stepping {name}")
+        reply = json.loads(line)
+        if "first_call_s" in reply:
+            self.first_call[name] = reply["first_call_s"]
+        return float(reply["wall"])
 
-    run(50)  # warm up
-    rate = _best_rate(run, steps, repeats)
-    # Everything but the world: the same steps with the world's substeps (the game loop's
-    # ``run_substeps``) replaced by a no-op (the world's truth then stands still; every line,
-    # the camera, the referee and the PettingZoo dicts still run).
-    world = env.game.world
-    world.run_substeps = lambda wheel_rows, chosen: None
-    overhead_rate = _best_rate(run, steps, repeats)
-    del world.run_substeps
-    env.close()
-    return rate, 1e6 / overhead_rate
-
-
-def bench_gym(env_id: str, steps: int, repeats: int, **kwargs) -> float:
-    import gymnasium as gym
-
-    import mavsoccer.envs  # noqa: F401
-
-    env = gym.make(env_id, **kwargs)
-    env.reset(seed=0)
-    rng = np.random.default_rng(0)
-    pool = rng.uniform(-1, 1, (256,) + env.action_space.shape).astype(np.float32)
-
-    def run(n: int) -> None:
-        for k in range(n):
-            _, _, term, trunc, _ = env.step(pool[k % 256])
-            if term or trunc:
-                env.reset()
-
-    run(50)
-    rate = _best_rate(run, steps, repeats)
-    env.close()
-    return rate
+    def close(self) -> None:
+        self.process.stdin.close()
+        self.process.wait(timeout=60)
 
 
-def run(quick: bool = False) -> dict[str, float]:
-    steps, repeats = (300, 2) if quick else (3000, 3)
-    par_rate, overhead_us = bench_parallel(steps, repeats)
-    drive = bench_gym("mavsoccer/OmniDrive-v0", steps, repeats)
-    goto = bench_gym("mavsoccer/OmniGoTo-v0", steps, repeats)
-    navigate = bench_gym("mavsoccer/OmniNavigate-v0", steps, repeats)
-    soccer_gym = bench_gym("mavsoccer/OmniSoccer5v5-v0", steps, repeats, opponent="random")
-    return {
-        "soccer5v5_steps_per_s": par_rate,
-        "single_robot_steps_per_s": min(drive, goto),
-        "omnidrive_steps_per_s": drive,
-        "omnigoto_steps_per_s": goto,
-        "omninavigate_steps_per_s": navigate,
-        "omnisoccer5v5_gym_steps_per_s": soccer_gym,
-        "soccer5v5_env_overhead_us_per_step": overhead_us,
-        "soccer5v5_world_us_per_step": 1e6 / par_rate - overhead_us,
-    }
+def _old_path() -> str | None:
+    """A directory whose ``mavsoccer`` is the old checkout (the package is a namespace over the
+    tree's folders), or None when there is no checkout."""
+    if not (OLD_TREE / "envs" / "soccer" / "world.py").exists():
+        return None
+    root = Path(tempfile.mkdtemp(prefix="mavsoccer-old-"))
+    (root / "mavsoccer").symlink_to(OLD_TREE, target_is_directory=True)
+    return str(root)
+
+
+def _peer_rate(seconds: float) -> float | None:
+    out = subprocess.run([str(PEER_PYTHON), str(PEER_RATES), "rsoccer5v5", str(seconds)],
+                         capture_output=True, text=True, timeout=600)
+    for line in reversed(out.stdout.strip().splitlines()):
+        try:
+            return float(line.split()[-1])
+        except (ValueError, IndexError):
+            continue
+    return None
+
+
+def run(quick: bool = False) -> dict[str, float | str]:
+    blocks = 2 if quick else 5
+    steps = 300 if quick else 2000
+    peer_seconds = 2.0 if quick else 6.0
+    results: dict[str, float | str] = {}
+    new = Worker()
+    try:
+        # The 5v5 game against the peer, alternating.
+        have_peer = PEER_PYTHON.exists() and PEER_RATES.exists()
+        ours, theirs = [], []
+        for _ in range(blocks):
+            ours.append(new.rate("parallel", steps) * FRAME_S)
+            if have_peer:
+                peer = _peer_rate(peer_seconds)
+                if peer is not None:
+                    theirs.append(peer)
+        results["soccer5v5_sim_seconds_per_s"] = float(np.median(ours))
+        results["soccer5v5_steps_per_s"] = float(np.median(ours)) / FRAME_S
+        if theirs and len(theirs) == len(ours):
+            results["rsoccer5v5_sim_seconds_per_s"] = float(np.median(theirs))
+            results["soccer5v5_ratio_to_rsoccer"] = float(np.median(np.array(ours)
+                                                                    / np.array(theirs)))
+        else:
+            results["soccer5v5_ratio_to_rsoccer_note"] = (
+                f"skipped: no peer venv at {PEER_PYTHON} or no {PEER_RATES}")
+        # The single-robot tasks and the 5v5 gym env, new against old, alternating.
+        old_path = _old_path()
+        old = Worker(old_path) if old_path is not None else None
+        try:
+            names = {**SINGLE, "omnisoccer5v5_gym": "mavsoccer/OmniSoccer5v5-v0"}
+            for key, env_id in names.items():
+                rates, old_rates = [], []
+                for _ in range(blocks):
+                    rates.append(new.rate(env_id, steps))
+                    if old is not None:
+                        old_rates.append(old.rate(env_id, steps))
+                results[f"{key}_steps_per_s"] = float(np.median(rates))
+                if old is not None:
+                    results[f"{key}_old_steps_per_s"] = float(np.median(old_rates))
+                    results[f"{key}_speedup"] = float(np.median(np.array(rates)
+                                                                / np.array(old_rates)))
+        finally:
+            if old is not None:
+                old.close()
+        results["single_robot_steps_per_s"] = min(results["omnidrive_steps_per_s"],
+                                                  results["omnigoto_steps_per_s"])
+        if old is not None:
+            results["single_robot_speedup"] = min(results["omnidrive_speedup"],
+                                                  results["omnigoto_speedup"])
+            results["single_robot_speedup_baseline"] = f"commit {OLD_COMMIT} at {OLD_TREE}"
+        else:
+            results["single_robot_speedup_note"] = (
+                f"skipped: no old checkout at {OLD_TREE} (git worktree add {OLD_TREE} "
+                f"{OLD_COMMIT})")
+        results["soccer_first_call_s"] = max(new.first_call.values())
+    finally:
+        new.close()
+    return results
 
 
 if __name__ == "__main__":
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
     for key, value in run(quick="--quick" in sys.argv).items():
-        print(f"{key:<40} {value:10.1f}")
+        print(f"{key:<40} {value:10.4g}" if isinstance(value, float) else f"{key:<40} {value}")

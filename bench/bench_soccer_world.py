@@ -13,7 +13,10 @@ Keys:
   velocity write (resetBaseVelocity) per robot per substep, and nothing else. The floor
   replays the robot velocities the world wrote, so that pybullet resolves the same contacts;
   only the ball differs (no rolling resistance, kicks or dribbling in the floor run).
-* ``soccer5v5_ratio_to_floor``: world / floor. Target <= 1.5.
+* ``soccer5v5_ratio_to_floor``: world / floor, the median of the ratios of paired world and
+  floor blocks (each world block is followed by the floor's replay of it). Target <= 1.3
+  (issue 9). ``soccer5v5_ratio_to_floor_best``: the fastest world block over the fastest floor
+  block.
 * ``soccer_world_step_substep_us``: one ``step_substep`` call (inputs checked every call), and
   ``soccer5v5_ratio_to_floor_step_substep`` its ratio to the floor of its own trajectory
   (``soccer_floor_step_substep_us``; it differs a little from step_frame's).
@@ -21,11 +24,14 @@ Keys:
   substep, checked once).
 * ``soccer_stepsimulation_us``: ``stepSimulation`` alone, along the floor's trajectory.
 * ``soccer_world_reset_ms``: one ``reset`` (the world is rebuilt from scratch).
+* ``soccer_drive_compile_s``: the first world (built and stepped once) in a fresh process
+  with an empty numba cache (numba compiles the drive; once per machine, then cached), and
+  ``soccer_drive_cached_first_step_s`` the same with the cache filled (loading it). Both are
+  kept out of every rate: the timed blocks follow a warm-up.
 
 Times are the process's CPU time (``time.process_time``), which the other processes of a
-shared machine disturb less than the wall clock does. Each figure is the fastest of nine timed
-blocks (300 frames each),
-``soccer5v5_ratio_to_floor_median`` the median ratio of the paired world and floor blocks.
+shared machine disturb less than the wall clock does. Each time is the fastest of nine timed
+blocks (300 frames each); the headline ratio is the paired median.
 ``bench/run_all.py`` pins the process to one core; run standalone with ``taskset -c 0``.
 
 Notes (speed room). The world's pybullet calls per substep are fewer than the floor's (10
@@ -41,6 +47,10 @@ read the paired median with the best-of ratio.
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
+import tempfile
 import time
 
 import numpy as np
@@ -153,6 +163,27 @@ def _floor(world: SoccerWorld, written: list, seed: int) -> tuple[float, float]:
     return floor, stepping
 
 
+_FIRST_STEP = """
+import time
+import numpy as np
+from mavsoccer.envs.soccer.field import field_preset
+from mavsoccer.envs.soccer.world import SoccerWorld
+start = time.perf_counter()
+world = SoccerWorld(field_preset("paper"))
+world.step_substep(np.zeros((world.n_robots, 3)))
+print(time.perf_counter() - start)
+"""
+
+
+def first_step_seconds(cache_dir: str) -> float:
+    """Seconds of a fresh process's first world, built and stepped once, with numba's cache in
+    ``cache_dir``."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
+    out = subprocess.run([sys.executable, "-c", _FIRST_STEP], capture_output=True, text=True,
+                         env=env, timeout=600, check=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
 def run(quick: bool = False) -> dict[str, float]:
     frames = 60 if quick else 300
     world = SoccerWorld(field_preset("paper"), n_per_team=5)
@@ -179,9 +210,14 @@ def run(quick: bool = False) -> dict[str, float]:
             reset_ms.append((time.process_time() - start) / 10 * 1e3)
         best = {key: float(np.min(value)) for key, value in times.items()}
         paired = np.array(times["frame"]) / np.array(times["floor_frame"])
+        with tempfile.TemporaryDirectory() as cache:
+            compile_s = first_step_seconds(cache)
+            cached_s = first_step_seconds(cache)
         return {
-            "soccer5v5_ratio_to_floor": best["frame"] / best["floor_frame"],
-            "soccer5v5_ratio_to_floor_median": float(np.median(paired)),
+            "soccer5v5_ratio_to_floor": float(np.median(paired)),
+            "soccer5v5_ratio_to_floor_best": best["frame"] / best["floor_frame"],
+            "soccer_drive_compile_s": compile_s,
+            "soccer_drive_cached_first_step_s": cached_s,
             "soccer_world_substep_us": best["frame"],
             "soccer_floor_substep_us": best["floor_frame"],
             "soccer_stepsimulation_us": best["stepping_frame"],

@@ -1,14 +1,16 @@
-"""Reproduction ``soccer-drift``: the direction-dependent drift of open-loop driving, Pruter,
-Burchardt and Salomon (2007), Sect. 2.2, Figs. 5-6 (in kind).
+"""Reproduction ``soccer-drift``: the systematic drift of open-loop driving, Pruter, Burchardt
+and Salomon (2007), Sect. 2.2, Figs. 5-6 (in kind).
 
 The chapter's experiment: a robot at the centre of a 1 m circle drives with the wheel speeds of
 Eq. 1 (no feedback) in 12 directions phi. Stage 1 measures its change of orientation delta
 alpha; stage 2 corrects the rear wheel by hand until the orientation stays constant (Fig. 5
-plots that correction against phi) and measures the drift delta phi that remains (Fig. 6,
-about -10 ... 15 degrees). We run both stages in the soccer world on the paper's field, for
-several robots (each robot seed draws the default per-robot variation: wheel radii, motor gains,
-per-wheel grip, CoM offset): stage 1 as is, stage 2 with the rear-wheel correction found by the
-secant method instead of by hand. The chapter drove at "moderate speed"; we drive at 1 m/s.
+plots that correction against phi) and measures the drift delta phi that remains (Fig. 6, at
+four speeds V1-V4). We run both stages in the soccer world on the paper's field for several
+robots (each robot seed draws the default per-robot variation: wheel radii and mounting angles,
+motor gains, per-wheel grip and roller friction, CoM offset), stage 2 with the rear-wheel
+correction found by the secant method instead of by hand, at four speeds. A robot's curve is
+its own and repeats: each robot is driven again from two other start poses (elsewhere on the
+field, turned), and the curves are compared.
 """
 
 from __future__ import annotations
@@ -24,74 +26,106 @@ from mavsoccer.envs.soccer.field import field_preset
 from mavsoccer.envs.soccer.open_loop import compensate_rotation, drive_open_loop
 from mavsoccer.envs.soccer.world import SoccerWorld
 
-__all__ = ["drift_tables", "run"]
+__all__ = ["REPEAT_STARTS", "SPEEDS", "drift_tables", "run"]
 
 N_DIRECTIONS = 12  # the chapter's 12 directions, 30 degrees apart
-SPEED = 1.0  # m/s
-# Pruter et al. 2007, Fig. 6 (seed-papers.md B.3): drift with rotation compensation, about
-# -10 ... 15 degrees; Fig. 5: the correction value, about -6 ... 5 (units not stated).
-PAPER_FIG6 = (-10.0, 15.0)
+# Four speeds as the chapter's V1-V4 (not given in m/s; the robots drove at "moderate speed").
+SPEEDS = (0.5, 0.75, 1.0, 1.25)
+# The start poses of the repeat runs (x, y, heading): the first is the experiment's own.
+REPEAT_STARTS = ((0.0, 0.0, 0.0), (0.4, -0.3, 1.2), (-0.3, 0.2, -2.5))
+# Pruter et al. 2007, Fig. 6 (seed-papers.md B.3): drift with rotation compensation, a few
+# degrees; Fig. 5: the correction value, about -6 ... 5 (units not stated).
+PAPER_FIG6 = (-4.0, 4.0)
 PAPER_FIG5 = (-6.0, 5.0)
 
 
-def drift_tables(seeds: range, compensate: bool = True,
-                 variation: VariationConfig | None = None) -> dict[str, np.ndarray]:
-    """For each robot seed and direction: open-loop drift and heading change (degrees), and
-    with the rear wheel corrected (stage 2) the correction (% of the largest nominal wheel
-    speed) and the remaining drift. Arrays (len(seeds), 12)."""
+def drift_tables(seeds: range | tuple, speeds: tuple = SPEEDS, compensate: bool = True,
+                 variation: VariationConfig | None = None,
+                 start: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:
+    """For each robot seed, speed and direction: open-loop drift and heading change (degrees),
+    and with the rear wheel corrected (stage 2) the correction (% of the largest nominal wheel
+    speed) and the remaining drift. Arrays (len(seeds), len(speeds), 12)."""
     world = SoccerWorld(field_preset("paper"), RobotConfig(), variation or VariationConfig(),
                         n_per_team=1)
-    nominal = float(np.abs(drift_wheel_speeds(0.0, SPEED, world.robot)).max())
-    shape = (len(seeds), N_DIRECTIONS)
+    shape = (len(seeds), len(speeds), N_DIRECTIONS)
     out = {key: np.full(shape, np.nan) for key in ("drift", "turn", "correction",
                                                     "compensated")}
     try:
         for i, seed in enumerate(seeds):
-            for k in range(N_DIRECTIONS):
-                phi = 2 * math.pi * k / N_DIRECTIONS
-                open_loop = drive_open_loop(world, phi, SPEED, seed=seed)
-                out["drift"][i, k] = open_loop.drift_deg
-                out["turn"][i, k] = open_loop.heading_change_deg
-                if compensate:
-                    correction, run = compensate_rotation(world, phi, SPEED, seed=seed)
-                    out["correction"][i, k] = 100.0 * correction / nominal
-                    out["compensated"][i, k] = run.drift_deg
+            for s, speed in enumerate(speeds):
+                nominal = float(np.abs(drift_wheel_speeds(0.0, speed, world.robot)).max())
+                for k in range(N_DIRECTIONS):
+                    phi = 2 * math.pi * k / N_DIRECTIONS
+                    open_loop = drive_open_loop(world, phi, speed, seed=seed, start=start)
+                    out["drift"][i, s, k] = open_loop.drift_deg
+                    out["turn"][i, s, k] = open_loop.heading_change_deg
+                    if compensate:
+                        correction, held = compensate_rotation(world, phi, speed, seed=seed,
+                                                               start=start)
+                        out["correction"][i, s, k] = 100.0 * correction / nominal
+                        out["compensated"][i, s, k] = held.drift_deg
     finally:
         world.close()
     return out
 
 
-def _plot(tables: dict[str, np.ndarray], ideal: dict[str, np.ndarray], seeds: range,
-          path: Path, note: str) -> None:
+def repeatability(seeds: range | tuple, speeds: tuple = SPEEDS,
+                  variation: VariationConfig | None = None) -> dict[str, np.ndarray]:
+    """Stage 2 from every start in ``REPEAT_STARTS``: ``curves`` (starts, robots, speeds, 12),
+    ``amplitude`` (robots, speeds) the first start's peak abs(delta phi) and ``spread``
+    (robots, speeds) the largest difference of a repeat from it, degrees."""
+    curves = np.array([drift_tables(seeds, speeds, variation=variation,
+                                    start=start)["compensated"] for start in REPEAT_STARTS])
+    return {"curves": curves, "amplitude": np.abs(curves[0]).max(axis=-1),
+            "spread": np.abs(curves[1:] - curves[0]).max(axis=(0, -1))}
+
+
+def _plot(tables: dict[str, np.ndarray], ideal: dict[str, np.ndarray], repeats: np.ndarray,
+          seeds, speeds: tuple, path: Path, note: str) -> None:
     from matplotlib.figure import Figure
 
     phi = np.arange(N_DIRECTIONS) * 360 / N_DIRECTIONS
-    fig = Figure(figsize=(12, 8))
-    axes = fig.subplots(2, 2, sharex=True)
-    panels = [
-        (axes[0, 0], "turn", "stage 1: heading change delta alpha [deg]", None),
-        (axes[0, 1], "correction", "stage 2: rear-wheel correction [% of wheel speed]"
-         " (Fig. 5 in kind)", PAPER_FIG5),
-        (axes[1, 0], "drift", "open-loop drift delta phi [deg]", PAPER_FIG6),
-        (axes[1, 1], "compensated", "stage 2: drift delta phi, orientation held [deg]"
-         " (Fig. 6 in kind)", PAPER_FIG6),
-    ]
-    for ax, key, title, paper in panels:
-        for i, seed in enumerate(seeds):
-            ax.plot(phi, tables[key][i], "-o", ms=3, lw=1, alpha=0.8, label=f"robot {seed}")
-        ax.plot(phi, ideal[key][0], "k--", lw=1.5, label="identical robots (no variation)")
-        if paper is not None:
-            ax.axhspan(*paper, color="0.9", zorder=0, label="the chapter's range")
+    shown = min(len(seeds), 4)
+    fig = Figure(figsize=(13, 4.2 * (1 + (shown + 1) // 2)))
+    grid = fig.add_gridspec(1 + (shown + 1) // 2, 2)
+    colours = ["#3060d0", "#40a040", "#d08020", "#c04030"]
+    for r in range(shown):
+        ax = fig.add_subplot(grid[1 + r // 2, r % 2])
+        for s, speed in enumerate(speeds):
+            ax.plot(phi, tables["compensated"][r, s], "-o", ms=3, color=colours[s % 4],
+                    label=f"{speed:g} m/s")
+            if r < repeats.shape[1]:
+                for repeat in repeats[1:, r, s]:
+                    ax.plot(phi, repeat, ":", lw=1, color=colours[s % 4])
+        ax.axhspan(*PAPER_FIG6, color="0.92", zorder=0, label="the chapter's range")
         ax.axhline(0.0, color="grey", lw=0.5)
-        ax.set_title(title + note, fontsize=10)
+        ax.set_title(f"robot {seeds[r]}: drift delta phi, orientation held (Fig. 6 in kind;"
+                     f" dotted: repeats from other starts){note}", fontsize=9)
         ax.set_xticks(phi)
-    for ax in axes[1]:
         ax.set_xlabel("direction phi [deg]")
-    axes[0, 0].legend(fontsize=7, ncol=2)
-    fig.suptitle(f"Open-loop drift, 1 m at {SPEED:g} m/s, nominal wheel speeds (Eq. 1): "
-                 "soccer world, paper field")
+        ax.legend(fontsize=7, ncol=3)
+    ax = fig.add_subplot(grid[0, 0])
+    middle = len(speeds) // 2
+    for r in range(len(seeds)):
+        ax.plot(phi, tables["turn"][r, middle], "-o", ms=3, lw=1, alpha=0.8,
+                label=f"robot {seeds[r]}")
+    ax.plot(phi, ideal["turn"][0, middle], "k--", lw=1.5, label="identical robots")
+    ax.set_title(f"stage 1: heading change delta alpha over 1 m at {speeds[middle]:g} m/s "
+                 f"[deg]{note}", fontsize=9)
+    ax.set_xticks(phi)
+    ax.legend(fontsize=7, ncol=2)
+    ax = fig.add_subplot(grid[0, 1])
+    for r in range(len(seeds)):
+        ax.plot(phi, tables["correction"][r, middle], "-o", ms=3, lw=1, alpha=0.8)
+    ax.plot(phi, ideal["correction"][0, middle], "k--", lw=1.5)
+    ax.axhspan(*PAPER_FIG5, color="0.92", zorder=0)
+    ax.set_title("stage 2: rear-wheel correction [% of wheel speed] (Fig. 5 in kind)",
+                 fontsize=9)
+    ax.set_xticks(phi)
+    fig.suptitle("Open-loop drift over 1 m, nominal wheel speeds (Eq. 1): soccer world, "
+                 "paper field")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
 
 
 def _range(values: np.ndarray) -> str:
@@ -102,33 +136,40 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     """Figs. 5-6 in kind; writes ``soccer_drift.png`` into ``out_dir``."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    seeds = range(1) if quick else range(8)
-    tables = drift_tables(seeds)
-    ideal = drift_tables(range(1), variation=VariationConfig.none())
+    seeds = (0,) if quick else tuple(range(6))
+    speeds = SPEEDS[::3] if quick else SPEEDS
+    tables = drift_tables(seeds, speeds)
+    ideal = drift_tables((0,), speeds, variation=VariationConfig.none())
+    repeats = repeatability(seeds[:2], speeds)
     note = " (quick)" if quick else ""
     path = out_dir / "soccer_drift.png"
-    _plot(tables, ideal, seeds, path, note)
-    rep = Reproduction("soccer-drift", "Direction-dependent drift of open-loop driving "
+    _plot(tables, ideal, repeats["curves"], seeds, speeds, path, note)
+    rep = Reproduction("soccer-drift", "Systematic drift of open-loop driving "
                        "(Pruter et al. 2007, Sect. 2.2, Figs. 5-6 in kind)")
     rep.figures.append(path)
-    peaks = np.nanmax(np.abs(tables["drift"]), axis=1)
+    peaks = np.nanmax(np.abs(tables["compensated"]), axis=2)  # (robots, speeds)
+    spread = repeats["spread"] / repeats["amplitude"]
+    by_speed = ", ".join(f"{v:g}: {np.median(peaks[:, s]):.1f}" for s, v in enumerate(speeds))
     n = len(seeds)
     rep.rows += [
-        Row("peak abs(delta phi), open loop, per robot [deg]",
-            f"median {np.median(peaks):.1f}, range {peaks.min():.1f}-{peaks.max():.1f} "
-            f"({n} robots{note})", "about 15 (Fig. 6 peak)",
-            "the chapter's Fig. 6 is with the orientation held; see the stage 2 row"),
-        Row("delta phi range, open loop [deg]", _range(tables["drift"]), "-10 ... +15 (Fig. 6)",
+        Row("peak abs(delta phi), orientation held, median over robots, by speed [m/s: deg]",
+            by_speed + f" ({n} robots{note})", "a few degrees, four speeds (Fig. 6)",
+            "rear wheel corrected by secant search until abs(delta alpha) < 0.05 deg"),
+        Row("delta phi range, orientation held [deg]", _range(tables["compensated"]),
+            "about -4 ... +4 (Fig. 6)", "all robots and speeds"),
+        Row("repeat runs from other start poses: largest difference / the curve's peak",
+            f"{np.nanmax(spread):.2f} (median {np.nanmedian(spread):.2f})",
+            "the drift is systematic per robot",
+            f"robots {', '.join(map(str, seeds[:2]))}, {len(REPEAT_STARTS) - 1} repeats each"),
+        Row("delta phi range, open loop [deg]", _range(tables["drift"]), "",
             "without rotation compensation the turn dominates the drift"),
         Row("delta alpha range over 1 m [deg]", _range(tables["turn"]),
             "not given in degrees", "stage 1 of the chapter measures it with the camera"),
-        Row("delta phi range, rear wheel corrected so that delta alpha = 0 [deg]",
-            _range(tables["compensated"]), "-10 ... +15 (Fig. 6)",
-            "secant search on the rear wheel's speed, abs(delta alpha) < 0.05 deg"),
         Row("rear-wheel correction range [% of the wheel speed]", _range(tables["correction"]),
             "-6 ... +5 (Fig. 5, units not stated)", "Fig. 5's axis reads as a percentage"),
-        Row("peak abs(delta phi) of identical robots, open loop [deg]",
-            f"{np.nanmax(np.abs(ideal['drift'])):.1f}", "",
-            "where one wheel carries the start it slips first; 120-degree symmetric"),
+        Row("peak abs(delta phi) of identical robots, orientation held, by speed [deg]",
+            ", ".join(f"{v:g}: {np.nanmax(np.abs(ideal['compensated'][0, s])):.1f}"
+                      for s, v in enumerate(speeds)), "",
+            "no variation: only where a start slips (faster), with the drive's symmetry"),
     ]
     return rep
