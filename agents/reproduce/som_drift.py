@@ -6,11 +6,12 @@ and found the maximum drift falling with the number of neurons (Fig. 10, powers 
 256) and a five-fold reduction with 32 neurons (Fig. 11).
 
 Here, in ``OmniDrive-v0``: for each held-out robot (variation seeds never used while the method
-was developed or tuned: development used seeds 0-4 and 11) the ``som`` agent calibrates its map
-on that robot (``baselines.som.calibrate_drive``: 36 directions, k 10 deg, two runs each) and
-both agents drive 20 held-out directions (18 k + 5 deg: none is a calibration direction) at
-the calibration's 0.75 m/s from rest for the episode's 3 s. Drift is the env's ``drift_deg`` (mean absolute angle
-between the commanded direction and the true motion per frame); the signed curves use the same
+or the world's drift model was developed or tuned: development used seeds 0-4, 11 and 101-106)
+the ``som`` agent calibrates its map on that robot (``baselines.som.calibrate_drive``: 36
+directions, k 10 deg, two runs each) and both agents drive 20 held-out directions (18 k + 5
+deg: none is a calibration direction) at the calibration's 0.75 m/s from rest for the
+episode's 3 s. Drift is the env's ``drift_deg`` (mean absolute angle between the commanded
+direction and the true motion per frame); the signed curves use the same
 frames (truth, for analysis only). Ablations separate the map from the heading filter the
 ``som`` agent uses: the naive agent with the same filter, the map with the raw camera heading,
 and the map open loop (start heading).
@@ -29,8 +30,9 @@ from mavsoccer.agents.reproduce import Reproduction, Row
 
 __all__ = ["HELD_OUT_ROBOTS", "TEST_DIRECTIONS_DEG", "drive_episode", "run"]
 
-# Variation seeds of the robots we report on; development and tuning used 0-4 and 11 only.
-HELD_OUT_ROBOTS = (101, 102, 103, 104, 105, 106)
+# Variation seeds of the robots we report on; development and tuning used 0-4, 11 and 101-106
+# (101-104 tuned the drift model's mounting-angle spread and the test speed).
+HELD_OUT_ROBOTS = (201, 202, 203, 204, 205, 206)
 # 20 directions every 18 deg (as the chapter's Figs. 9 and 11), offset 5 deg: never a multiple
 # of the calibration's 10 deg steps.
 TEST_DIRECTIONS_DEG = tuple(18.0 * k + 5.0 for k in range(20))
