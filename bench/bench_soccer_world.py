@@ -17,6 +17,12 @@ Keys:
   floor blocks (each world block is followed by the floor's replay of it). Target <= 1.3
   (issue 9). ``soccer5v5_ratio_to_floor_best``: the fastest world block over the fastest floor
   block.
+* ``soccer5v5_ratio_to_floor_ball_replayed``: the same against a floor that also writes the
+  ball's velocity wherever the world wrote it (friction, kicks, dribbling), so that pybullet
+  resolves the world's ball contacts too (``soccer_floor_ball_replayed_substep_us``; its
+  ``stepSimulation`` alone: ``soccer_stepsimulation_ball_replayed_us``). The world's own
+  ``stepSimulation`` still costs more than either floor's: between its steps the world's
+  Python and compiled code run, which the floor's tight loop of pybullet calls does not.
 * ``soccer_world_step_substep_us``: one ``step_substep`` call (inputs checked every call), and
   ``soccer5v5_ratio_to_floor_step_substep`` its ratio to the floor of its own trajectory
   (``soccer_floor_step_substep_us``; it differs a little from step_frame's).
@@ -34,14 +40,14 @@ shared machine disturb less than the wall clock does. Each time is the fastest o
 blocks (300 frames each); the headline ratio is the paired median.
 ``bench/run_all.py`` pins the process to one core; run standalone with ``taskset -c 0``.
 
-Notes (speed room). The world's pybullet calls per substep are fewer than the floor's (10
-velocity writes, the step, one contact query and about 2 reads of pushed robots and 1 of the
-ball against the floor's 30 calls), so the ratio is set by the world's own Python and numpy
-(the drive model, the frame rotations, the kicker and dribbler, the contact bookkeeping, the
-per-frame checks and ramp). The floor's ball is neither dribbled nor kicked, so it sits in
-fewer contacts and its ``stepSimulation`` is a little cheaper than the world's (about 1-2 us
-of the step's 15-18). On a shared machine both times grow with the load, the world's more:
-read the paired median with the best-of ratio.
+Where the time goes. The world makes fewer pybullet calls per substep than the floor (10
+velocity writes, the step, one contact query, about 3 robots pushed by a contact read back and
+the ball unless it lay still, against the floor's 30 reads and writes); its own work is one
+compiled drive step for the team (traction.py), a second for the poses, and the Python of the
+kicker, the dribbler and the contact bookkeeping. The rest of the ratio is in
+``stepSimulation`` itself, which costs the world more than the floor (see the ball-replayed
+floor above). On a shared machine both times grow with the load, the world's more: read the
+paired median with the best-of ratio.
 """
 
 from __future__ import annotations
@@ -126,23 +132,26 @@ def _scenario(world: SoccerWorld, frames: int, seed: int, record: bool = False,
             world.step_substeps(many, kicks, dribbles)
         spent += time.process_time() - start
     if record:
-        for vxs, vys, wzs in world.recorder:
-            written.append([((vx, vy, 0.0), (0.0, 0.0, wz))
-                            for vx, vy, wz in zip(vxs, vys, wzs, strict=True)])
+        for vxs, vys, wzs, ball in world.recorder:
+            written.append(([((vx, vy, 0.0), (0.0, 0.0, wz))
+                             for vx, vy, wz in zip(vxs, vys, wzs, strict=True)], ball))
         world.recorder = None
     return spent, written
 
 
-def _floor(world: SoccerWorld, written: list, seed: int) -> tuple[float, float]:
-    """Replay the written velocities with the floor's calls. Returns (seconds for the whole
-    floor loop, seconds inside stepSimulation alone, from a second replay)."""
+def _floor(world: SoccerWorld, written: list, seed: int, ball: bool = True
+           ) -> tuple[float, float]:
+    """Replay the written velocities with the floor's calls (with ``ball``, the ball's too, so
+    that its contacts are the world's). Returns (seconds for the whole floor loop, seconds
+    inside stepSimulation alone, from a second replay)."""
     rng = np.random.default_rng(seed)
     world.reset(rng, line_up_poses(world.field, world.n_per_team), np.zeros(2))
-    ids, cid = world._robot_ids, world.client_id
+    ids, cid, ball_id = world._robot_ids, world.client_id, world._ball_id
     get_pose, get_velocity = p.getBasePositionAndOrientation, p.getBaseVelocity
     reset_velocity, step = p.resetBaseVelocity, p.stepSimulation
+    still = (0.0, 0.0, 0.0)
     start = time.process_time()
-    for velocities in written:
+    for velocities, ball_velocity in written:
         states = []
         for body in ids:
             pose = get_pose(body, physicsClientId=cid)
@@ -150,13 +159,17 @@ def _floor(world: SoccerWorld, written: list, seed: int) -> tuple[float, float]:
             states.append((pose, velocity))
         for body, (linear, angular) in zip(ids, velocities, strict=True):
             reset_velocity(body, linear, angular, physicsClientId=cid)
+        if ball and ball_velocity is not None:
+            reset_velocity(ball_id, ball_velocity, still, physicsClientId=cid)
         step(physicsClientId=cid)
     floor = time.process_time() - start
     world.reset(rng, line_up_poses(world.field, world.n_per_team), np.zeros(2))
     stepping = 0.0
-    for velocities in written:
+    for velocities, ball_velocity in written:
         for body, (linear, angular) in zip(ids, velocities, strict=True):
             reset_velocity(body, linear, angular, physicsClientId=cid)
+        if ball and ball_velocity is not None:
+            reset_velocity(ball_id, ball_velocity, still, physicsClientId=cid)
         start = time.process_time()
         step(physicsClientId=cid)
         stepping += time.process_time() - start
@@ -198,9 +211,13 @@ def run(quick: bool = False) -> dict[str, float]:
                 times.setdefault(mode, []).append(spent / substeps * 1e6)
                 if mode == "substeps":
                     continue  # the same trajectory as "substep"
-                floor, stepping = _floor(world, written, SEED)
+                floor, stepping = _floor(world, written, SEED, ball=False)
                 times.setdefault(f"floor_{mode}", []).append(floor / substeps * 1e6)
                 times.setdefault(f"stepping_{mode}", []).append(stepping / substeps * 1e6)
+                if mode == "frame":
+                    floor, stepping = _floor(world, written, SEED, ball=True)
+                    times.setdefault("floor_ball", []).append(floor / substeps * 1e6)
+                    times.setdefault("stepping_ball", []).append(stepping / substeps * 1e6)
         reset_ms = []
         for _ in range(BLOCKS):
             start = time.process_time()
@@ -210,12 +227,16 @@ def run(quick: bool = False) -> dict[str, float]:
             reset_ms.append((time.process_time() - start) / 10 * 1e3)
         best = {key: float(np.min(value)) for key, value in times.items()}
         paired = np.array(times["frame"]) / np.array(times["floor_frame"])
+        paired_ball = np.array(times["frame"]) / np.array(times["floor_ball"])
         with tempfile.TemporaryDirectory() as cache:
             compile_s = first_step_seconds(cache)
             cached_s = first_step_seconds(cache)
         return {
             "soccer5v5_ratio_to_floor": float(np.median(paired)),
             "soccer5v5_ratio_to_floor_best": best["frame"] / best["floor_frame"],
+            "soccer5v5_ratio_to_floor_ball_replayed": float(np.median(paired_ball)),
+            "soccer_floor_ball_replayed_substep_us": best["floor_ball"],
+            "soccer_stepsimulation_ball_replayed_us": best["stepping_ball"],
             "soccer_drive_compile_s": compile_s,
             "soccer_drive_cached_first_step_s": cached_s,
             "soccer_world_substep_us": best["frame"],

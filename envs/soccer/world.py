@@ -29,8 +29,9 @@ Behaviour worth knowing:
 * A kick fires only with the ball in the kicker zone in front of the robot and the kicker
   charged; the ball leaves at (robot surface velocity + kick speed along the heading), capped at
   6.5 m/s, and the robot recoils.
-* ``recorder``: set it to a list and every substep appends the robot velocities written to
-  pybullet (for the benchmark's floor).
+* ``recorder``: set it to a list and every substep appends the velocities written to pybullet
+  (robots' vx, vy, omega lists and the ball's (vx, vy, vz) or None; for the benchmark's
+  floor).
 """
 
 from __future__ import annotations
@@ -252,22 +253,25 @@ class SoccerWorld(WorldTruth):
         for body, linear[0], linear[1], angular[2] in zip(self._robot_ids, values, values,
                                                           values, strict=False):
             reset_velocity(body, linear, angular, physicsClientId=cid)
-        if self.recorder is not None:
-            self.recorder.append((velocities[0::3], velocities[1::3], velocities[2::3]))
         ball_id = self._ball_id
         ball_moved = True
         if kicked:
             # The kick sets the ball's speed as it leaves the kicker; friction from the next
             # step on.
-            reset_velocity(ball_id, (vx, vy, 0.0), (0.0, 0.0, 0.0), physicsClientId=cid)
+            ball_written = (vx, vy, 0.0)
         elif vx or vy:
             scale = self._ball_handling.friction_scale(vx, vy)
-            reset_velocity(ball_id, (vx * scale, vy * scale, 0.0), (0.0, 0.0, 0.0),
-                            physicsClientId=cid)
+            ball_written = (vx * scale, vy * scale, 0.0)
         elif touched:
-            reset_velocity(ball_id, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=cid)
+            ball_written = (0.0, 0.0, 0.0)
         else:
+            ball_written = None
             ball_moved = ball_vel[2] != 0.0  # it lies still, unless it moves up or down
+        if ball_written is not None:
+            reset_velocity(ball_id, ball_written, (0.0, 0.0, 0.0), physicsClientId=cid)
+        if self.recorder is not None:
+            self.recorder.append((velocities[0::3], velocities[1::3], velocities[2::3],
+                                  ball_written))
         p.stepSimulation(physicsClientId=cid)
         self._steps += 1
         advance_poses(self._body, self.physics_dt)

@@ -11,9 +11,13 @@ import math
 
 import numpy as np
 
-# numpy's clip ufunc (min(max(x, low), high)) and the sum, without their Python wrappers.
-_clip = np._core.umath.clip if hasattr(np, "_core") else np.core.umath.clip
-_add_reduce = np.add.reduce
+_add_reduce = np.add.reduce  # the sum, without np.sum's Python wrapper
+
+
+def _clip(values: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """min(max(values, low), high) as two ufunc calls (np.clip's wrapper costs more); NaN
+    stays NaN."""
+    return np.minimum(np.maximum(values, low), high)
 
 __all__ = ["bounds", "check_commands", "requests", "step_requests"]
 
