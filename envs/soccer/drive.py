@@ -167,17 +167,18 @@ class VariationConfig:
       acceleration (as does the load transfer of the acceleration itself, RobotConfig
       .com_height). This model is very sensitive to it: with offsets of a few mm, robots spin
       out in some directions under a full-power start, which the chapter's robots did not.
-    * ``wheel_angle_std`` 3 degrees: the direction each wheel drives in, off the nominal
-      120-degree layout (the motor mount's angle on a hand-built frame, 4 mm across a 76 mm
+    * ``wheel_angle_std`` 2 degrees: the direction each wheel drives in, off the nominal
+      120-degree layout (the motor mount's angle on a hand-built frame, 2.7 mm across a 76 mm
       flange, and the wheel's own wobble on its hub). The chapter's drive is three wheels "at an
       angle of 120 degrees to one another" whose "specific orientation ... requires advanced
       controllers" (Pruter et al. 2007, Sect. 2.1, Fig. 2); a wheel off that angle drives the
       robot off the commanded direction and turns it, at rates that are repeatable functions
       of phi and proportional to the speed: the systematic drift of the chapter's Fig. 6,
-      which its hand-made rotation compensation and its Kohonen map cancel. Derived: the
-      spread is chosen so that this drift is a few degrees over the chapter's 1 m (the
-      ``soccer-drift`` reproduction); kinematically, 3 degrees gives a median turn of about
-      25 deg/s at 1 m/s.
+      which its hand-made rotation compensation and its Kohonen map cancel. Derived:
+      kinematically, 2 degrees gives a median turn of about 13 deg/s at 1 m/s and a median
+      peak direction error of 1.8 degrees; larger spreads (2.5, 3 degrees, tried) make the
+      latency's overshoot of the naive go-to controller and the scripted team's play depend
+      on the robot more than the chapter's robots did.
     * ``roller_friction_std`` 30 %: the rollers' friction across each wheel (bearings, dirt,
       wear) differs more between wheels than the rubber's grip. It acts while a wheel slides
       (a hard start), so that the drift of a start grows with speed.
@@ -187,7 +188,7 @@ class VariationConfig:
     motor_gain_std: float = 0.05
     mu_std: float = 0.04
     com_offset_std: float = 0.0005
-    wheel_angle_std: float = math.radians(3.0)
+    wheel_angle_std: float = math.radians(2.0)
     roller_friction_std: float = 0.3
 
     def __post_init__(self) -> None:

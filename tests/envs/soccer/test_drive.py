@@ -291,3 +291,15 @@ def test_the_ramp_keeps_the_command_direction_and_lands_on_the_set_points():
                 np.testing.assert_allclose(np.cross(moved[k], setpoints[k]), 0.0, atol=1e-9)
         previous = command.copy()
     np.testing.assert_array_equal(model.wheel_command.T, setpoints)  # exactly, once reached
+
+
+def test_registering_the_envs_loads_neither_numba_nor_pybullet():
+    """``import mavsoccer.envs`` stays light: the compiled drive loads with a soccer world."""
+    import subprocess
+    import sys
+
+    code = ("import sys, mavsoccer.envs; "
+            "print(sorted({'numba', 'pybullet'} & set(sys.modules)))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "[]"

@@ -213,12 +213,21 @@ def test_contacts_report_touching_robots_and_ball(world):
 def test_every_pybullet_call_names_its_client():
     """Static audit of the world room's modules: each call of a pybullet function -- p.<f>(...)
     or a local alias of one -- passes physicsClientId (p.connect creates the client)."""
+    found = 0
     for module in (world_module, world_truth_module, bodies_module):
         tree = ast.parse(Path(inspect.getfile(module)).read_text())
-        aliases = {target.id for node in ast.walk(tree) if isinstance(node, ast.Assign)
-                   and isinstance(node.value, ast.Attribute)
-                   and isinstance(node.value.value, ast.Name) and node.value.value.id == "p"
-                   for target in node.targets if isinstance(target, ast.Name)}
+        aliases = set()
+        for node in ast.walk(tree):
+            if not isinstance(node, ast.Assign):
+                continue
+            for target in node.targets:  # x = p.f and x, y = p.f, p.g
+                pairs = (zip(target.elts, node.value.elts, strict=False)
+                         if isinstance(target, ast.Tuple) and isinstance(node.value, ast.Tuple)
+                         else [(target, node.value)])
+                for name, value in pairs:
+                    if (isinstance(name, ast.Name) and isinstance(value, ast.Attribute)
+                            and isinstance(value.value, ast.Name) and value.value.id == "p"):
+                        aliases.add(name.id)
         calls = []
         for node in ast.walk(tree):
             if not isinstance(node, ast.Call):
@@ -228,10 +237,12 @@ def test_every_pybullet_call_names_its_client():
                       and func.value.id == "p" and func.attr != "connect")
             if direct or (isinstance(func, ast.Name) and func.id in aliases):
                 calls.append(node)
-        assert len(calls) >= 8, module.__name__
+        assert len(calls) >= 5, module.__name__  # the audit finds the module's calls
+        found += len(calls)
         for call in calls:
             assert "physicsClientId" in {k.arg for k in call.keywords}, (
                 f"{module.__name__}:{call.lineno} calls pybullet without physicsClientId")
+    assert found >= 25
 
 
 def test_commands_move_the_robots_the_way_the_kinematics_say(world):
