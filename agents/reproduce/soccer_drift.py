@@ -33,9 +33,10 @@ N_DIRECTIONS = 12  # the chapter's 12 directions, 30 degrees apart
 SPEEDS = (0.5, 0.75, 1.0, 1.25)
 # The start poses of the repeat runs (x, y, heading): the first is the experiment's own.
 REPEAT_STARTS = ((0.0, 0.0, 0.0), (0.4, -0.3, 1.2), (-0.3, 0.2, -2.5))
-# Pruter et al. 2007, Fig. 6 (seed-papers.md B.3): drift with rotation compensation, a few
-# degrees; Fig. 5: the correction value, about -6 ... 5 (units not stated).
-PAPER_FIG6 = (-4.0, 4.0)
+# Pruter et al. 2007, Fig. 6: drift with rotation compensation, about -10 ... 15 degrees (five
+# times Fig. 11's -3.5 ... 2.5 after the map, Sect. 2.4); Fig. 5: the correction value, about
+# -6 ... 5 (units not stated).
+PAPER_FIG6 = (-10.0, 15.0)
 PAPER_FIG5 = (-6.0, 5.0)
 
 
@@ -153,10 +154,10 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     n = len(seeds)
     rep.rows += [
         Row("peak abs(delta phi), orientation held, median over robots, by speed [m/s: deg]",
-            by_speed + f" ({n} robots{note})", "a few degrees, four speeds (Fig. 6)",
+            by_speed + f" ({n} robots{note})", "up to about 15, four speeds (Fig. 6)",
             "rear wheel corrected by secant search until abs(delta alpha) < 0.05 deg"),
         Row("delta phi range, orientation held [deg]", _range(tables["compensated"]),
-            "about -4 ... +4 (Fig. 6)", "all robots and speeds"),
+            "about -10 ... +15 (Fig. 6)", "all robots and speeds"),
         Row("repeat runs from other start poses: largest difference / the curve's peak",
             f"{np.nanmax(spread):.2f} (median {np.nanmedian(spread):.2f})",
             "the drift is systematic per robot",

@@ -152,9 +152,9 @@ class VariationConfig:
     seed-papers.md B.3) but not their parts; the spreads are our estimates of how such parts
     differ, chosen so that this model's robots drift as much as the chapter's: over robot
     seeds 0-5, driving 1 m in 12 directions with the orientation held by the rear wheel (the
-    chapter's stage 2, Fig. 6), the median peak |delta phi| is 2.5 degrees at 0.5 m/s and
-    4.8 at 0.75 m/s (``mavsoccer reproduce soccer-drift``; faster starts slip and drift more;
-    tests/envs/soccer/test_world_drift.py checks seeds 0-2).
+    chapter's stage 2, Fig. 6), the median peak |delta phi| is 2.0 degrees at 0.5 m/s, 4.3
+    at 0.75 m/s and 8.0 at 1 m/s (``mavsoccer reproduce soccer-drift``; faster starts slip
+    and drift more; tests/envs/soccer/test_world_drift.py checks seeds 0-2).
 
     * ``wheel_radius_std`` 0.5 %: 0.13 mm on a 25.5 mm omni wheel (rubber rollers, wear). A
       1 % difference between two wheels turns the robot by about 5 degrees per metre.

@@ -8,7 +8,7 @@ arguments and every call that changes pybullet's state -- the substeps' set-poin
 dribble requests, the placements and the contact queries (``performCollisionDetection``
 refreshes the contact cache) -- and a copy (``SoccerWorld.__setstate__``, used by pickle and
 ``copy.deepcopy``) opens its own client, rebuilds and replays them. The log grows by one entry
-a frame (a few hundred bytes) and is cleared at every reset.
+a frame (its set-points: about a kilobyte for ten robots) and is cleared at every reset.
 """
 
 from __future__ import annotations
