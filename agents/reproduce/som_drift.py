@@ -38,7 +38,7 @@ HELD_OUT_ROBOTS = (201, 202, 203, 204, 205, 206)
 TEST_DIRECTIONS_DEG = tuple(18.0 * k + 5.0 for k in range(20))
 # m/s: the calibration's speed (the middle of OmniDrive's speed range), a "moderate speed" as
 # the chapter drove. Faster starts slip for longer, and the heading jump of a slipping start is
-# a transient no static map over phi can cancel (at 1 m/s the reduction is about 3.8x).
+# a transient no static map over phi can cancel.
 TEST_SPEED = 0.75
 NODE_COUNTS = (2, 4, 8, 16, 32, 64, 128, 256)  # Fig. 10's powers of two
 EPISODE_SEED_BASE = 4_000_000
