@@ -46,6 +46,7 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
+from mavsoccer.envs.soccer.copying import CopyableEnv
 from mavsoccer.envs.soccer.game import (
     ACTION_DIM,
     FRAME_HZ,
@@ -140,7 +141,7 @@ def validate_actions(
     out[rows] = stacked
 
 
-class SoccerParallelEnv(ParallelEnv):
+class SoccerParallelEnv(CopyableEnv, ParallelEnv):
     """Five against five (by default), ten agents acting at 30 Hz."""
 
     metadata = {

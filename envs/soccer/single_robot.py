@@ -51,6 +51,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from mavsoccer.envs.soccer.copying import CopyableEnv
 from mavsoccer.envs.soccer.game import (
     ACTION_DIM,
     FRAME_HZ,
@@ -70,7 +71,7 @@ from mavsoccer.envs.soccer.observation import (
 __all__ = ["SingleRobotEnv"]
 
 
-class SingleRobotEnv(gym.Env):
+class SingleRobotEnv(CopyableEnv, gym.Env):
     """Base class: subclasses define ``task_dim``, ``_task_reset``, ``_task_features`` and
     ``_task_step``, and fill ``self.target``."""
 

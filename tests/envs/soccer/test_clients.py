@@ -162,7 +162,6 @@ def _standalone_frames(seed: int, frames: int) -> np.ndarray:
 
 # SuperSuit's copies are cloudpickled in this process; until a copy opens its own pybullet
 # client (issue 9: soccer envs pickle into independent envs) both copies drive one world.
-@pytest.mark.xfail(strict=True, reason="needs independent env copies (issue 9, world.py)")
 @pytest.mark.parametrize("num_cpus", [0, 1])
 def test_supersuit_pipeline_into_sb3_ppo(num_cpus: int) -> None:
     # SuperSuit copies the env with cloudpickle (one copy per vector slot): each copy must
