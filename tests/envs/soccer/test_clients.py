@@ -160,8 +160,7 @@ def _standalone_frames(seed: int, frames: int) -> np.ndarray:
         env.close()
 
 
-# SuperSuit's copies are cloudpickled in this process; until a copy opens its own pybullet
-# client (issue 9: soccer envs pickle into independent envs) both copies drive one world.
+# SuperSuit's copies are cloudpickled in this process: each opens its own pybullet client.
 @pytest.mark.parametrize("num_cpus", [0, 1])
 def test_supersuit_pipeline_into_sb3_ppo(num_cpus: int) -> None:
     # SuperSuit copies the env with cloudpickle (one copy per vector slot): each copy must
