@@ -37,6 +37,32 @@ def resolve_agent(name: str) -> Callable[[Any], Any]:
     raise ValueError(f"unknown agent {name!r}; known agents: {known}, or a checkpoint path")
 
 
+def agent_entry(name: str) -> Any:
+    """A picklable leaderboard ``Entry`` for ``name`` (what worker processes and Ray need)."""
+    from mavsoccer.agents.leaderboard import Entry
+    from mavsoccer.agents.zoo import zoo_entries
+    from mavsoccer.baselines import AGENTS
+
+    if name in AGENTS:
+        return Entry(name, "baseline", name)
+    resolve_agent(name)  # refuses an unknown name or a non-checkpoint with a clear error
+    zoo = zoo_entries()
+    return Entry(name, "checkpoint", str(zoo[name].checkpoint if name in zoo else Path(name)))
+
+
+def _add_executor_flags(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--workers", type=int, help="local processes (default: all cores)")
+    parser.add_argument("--ray", nargs="?", const="local", metavar="ADDRESS",
+                        help="run on Ray: 'auto' or an address joins a cluster; no value starts "
+                        "a local Ray")
+
+
+def _executor(args: argparse.Namespace) -> Any:
+    from mavsoccer.agents.executor import make_executor
+
+    return make_executor(args.workers, args.ray)
+
+
 def _parse_env_kwargs(text: str | None) -> dict[str, Any]:
     if not text:
         return {}
@@ -74,14 +100,13 @@ def format_summary_table(result: dict[str, Any]) -> str:
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    from mavsoccer.agents.evaluate import evaluate_agent
+    from mavsoccer.agents.dispatch import evaluate_parallel
 
     env_kwargs = _parse_env_kwargs(args.env_kwargs)
-    factory = resolve_agent(args.agent)
-    result = evaluate_agent(
-        args.env_id, factory, args.agent, args.episodes, args.seed, env_kwargs,
-        progress=not args.no_progress,
-    )
+    entry = agent_entry(args.agent)
+    with _executor(args) as executor:
+        result = evaluate_parallel(args.env_id, entry, args.episodes, args.seed, env_kwargs,
+                                   executor, progress=not args.no_progress)
     print(format_summary_table(result))
     if args.json:
         path = Path(args.json)
@@ -106,8 +131,11 @@ def _checkpoint_entries(paths: Sequence[str]) -> list[Any]:
     from mavsoccer.agents.leaderboard import Entry
     from mavsoccer.agents.zoo import zoo_entries
 
-    entries = [Entry(z.name, "checkpoint", str(z.checkpoint), z.env_id, z.env_kwargs)
-               for z in zoo_entries().values()]
+    entries = []
+    for z in zoo_entries().values():
+        seeds = z.checkpoints()  # several training seeds: one Entry each, one row together
+        entries += [Entry(z.name, "checkpoint", str(path), z.env_id, z.env_kwargs,
+                          seed if len(seeds) > 1 else None) for seed, path in seeds]
     for raw in paths:
         meta = read_checkpoint_meta(Path(raw))  # refuses a non-checkpoint with a clear error
         name = f"{meta['algo']}-{meta['env_id'].split('/')[-1]}-seed{meta.get('seed')} (user)"
@@ -124,9 +152,11 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
         raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
     tasks = [resolve_env_id(t) for t in args.tasks] if args.tasks else None
     entries = _checkpoint_entries(args.agent or [])
-    report = run_leaderboard(Path(args.out), entries, tasks=tasks, episodes=args.episodes,
-                             full=args.full, workers=args.workers, soccer=not args.no_soccer,
-                             progress=not args.no_progress)
+    with _executor(args) as executor:
+        report = run_leaderboard(Path(args.out), entries, tasks=tasks, episodes=args.episodes,
+                                 full=args.full, executor=executor, soccer=not args.no_soccer,
+                                 progress=not args.no_progress, fresh=args.fresh,
+                                 matches=args.matches)
     print((Path(args.out) / "leaderboard.md").read_text())
     print(f"wrote {args.out}/leaderboard.md, leaderboard.json and PNGs "
           f"in {report['wall_time_s']:.0f} s")
@@ -193,6 +223,7 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--json", help="write the per-episode results and summary here")
     ev.add_argument("--env-kwargs", help="JSON object of env keyword arguments")
     ev.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_executor_flags(ev)
     ev.set_defaults(func=_cmd_evaluate)
 
     tr = sub.add_parser("train", help="train an SB3 agent from agents/configs/<env>.yaml")
@@ -213,8 +244,12 @@ def build_parser() -> argparse.ArgumentParser:
     lb.add_argument("--agent", action="append", help="also rank this checkpoint (repeatable)")
     lb.add_argument("--tasks", nargs="+", help="only these env ids (5v5 is --no-soccer)")
     lb.add_argument("--no-soccer", action="store_true", help="skip the 5v5 round robin")
-    lb.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    lb.add_argument("--matches", type=int, help="5v5 matches per pairing and side")
+    lb.add_argument("--fresh", action="store_true",
+                    help="discard the results store (OUT/leaderboard_units.jsonl); by default a "
+                    "rerun resumes from it")
     lb.add_argument("--no-progress", action="store_true")
+    _add_executor_flags(lb)
     lb.set_defaults(func=_cmd_leaderboard)
 
     rp = sub.add_parser("reproduce", help="redraw the chapters' figures (PNG) and tables")

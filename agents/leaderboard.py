@@ -9,7 +9,15 @@ Protocol (one for all entries):
 - per metric, a point estimate (mean, or IQM where a few outlying episodes would dominate the
   mean) with a 95 % percentile-bootstrap interval (``agents/stats.py``);
 - 5v5: a round robin between the team entries, every pairing played from both sides, with a
-  cross table of goal differences and openskill/Elo ratings (``agents/ratings.py``).
+  cross table of goal differences and openskill/Elo ratings (``agents/ratings.py``);
+- an entry with several training seeds (one checkpoint each) plays every held-out seed with
+  every checkpoint; its interval resamples episodes within each training seed (stratified
+  bootstrap, Agarwal et al. 2021, "Deep RL at the Edge of the Statistical Precipice", §4).
+
+Every (entry, task, seed) is one unit of work (``agents/dispatch.py``): the units run serially,
+on local processes or on Ray (``agents/executor.py``), each result is written to
+``leaderboard_units.jsonl`` as it arrives, and a rerun resumes from that file
+(``agents/results_store.py``). An entry that crashes is reported in its row; the others finish.
 
 Outputs: ``leaderboard.md``, ``leaderboard.json`` and one PNG per task in the output folder.
 """
@@ -17,7 +25,6 @@ Outputs: ``leaderboard.md``, ``leaderboard.json`` and one PNG per task in the ou
 from __future__ import annotations
 
 import json
-import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -26,7 +33,10 @@ from typing import Any
 
 import numpy as np
 
-from mavsoccer.agents.evaluate import HELD_OUT_SEED_BASE, evaluate_agent, map_jobs
+from mavsoccer.agents.dispatch import EpisodeJob, play_jobs
+from mavsoccer.agents.evaluate import HELD_OUT_SEED_BASE
+from mavsoccer.agents.executor import Executor, make_executor
+from mavsoccer.agents.results_store import ResultsStore
 from mavsoccer.agents.stats import Interval, bootstrap_interval, iqm, mean
 
 __all__ = ["Entry", "MetricSpec", "TASKS", "TaskSpec", "run_leaderboard"]
@@ -94,6 +104,7 @@ class Entry:
     source: str  # the agent name or the checkpoint path
     env_id: str | None = None  # a checkpoint's training env
     env_kwargs: dict[str, Any] = field(default_factory=dict)  # ... and its kwargs
+    training_seed: int | None = None  # one of several checkpoints of one entry (same name)
 
     def factory(self):
         if self.kind == "baseline":
@@ -122,30 +133,32 @@ def entries_for_task(task: TaskSpec, checkpoints: Sequence[Entry]) -> tuple[list
     return entries, notes
 
 
-def _evaluate_job(job: tuple[TaskSpec, Entry, int]) -> dict[str, Any]:
-    task, entry, episodes = job
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    result = evaluate_agent(task.env_id, entry.factory(), entry.name, episodes,
-                            HELD_OUT_SEED_BASE, task.env_kwargs, progress=False)
-    return {"task": task.env_id, "entry": entry.name, "kind": entry.kind, **result}
-
-
 def summarise_task(task: TaskSpec, results: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One row per entry: every metric's estimate and interval, stratified by training seed
+    where the entry has several; ranked by the primary metric, crashed entries last."""
     rows = []
     for result in results:
-        row = {"entry": result["entry"], "kind": result["kind"], "metrics": {}}
+        seeds = sorted({ep.get("training_seed") for ep in result["episodes"]},
+                       key=lambda s: (s is None, s))
+        row = {"entry": result["entry"], "kind": result["kind"], "metrics": {},
+               "training_seeds": [s for s in seeds if s is not None]}
+        if result.get("error"):
+            row["error"] = result["error"]
         for metric in task.metrics:
             episodes = [ep for ep in result["episodes"]
                         if metric.given is None or ep.get(metric.given) == 1]
             values = np.array([ep[metric.name] for ep in episodes], dtype=float)
-            row["metrics"][metric.name] = metric.estimate(values).as_dict()
+            strata = None
+            if len(seeds) > 1:
+                strata = np.array([seeds.index(ep.get("training_seed")) for ep in episodes])
+            row["metrics"][metric.name] = metric.estimate(values, strata).as_dict()
         rows.append(row)
     primary = task.primary
     sign = -1.0 if primary.higher_is_better else 1.0
 
-    def key(row: dict[str, Any]) -> float:
+    def key(row: dict[str, Any]) -> tuple[bool, float]:
         value = row["metrics"][primary.name]["estimate"]
-        return sign * value if np.isfinite(value) else np.inf
+        return "error" in row, sign * value if np.isfinite(value) else np.inf
 
     return sorted(rows, key=key)
 
@@ -160,11 +173,17 @@ def task_markdown(task: TaskSpec, rows: list[dict[str, Any]], episodes: int) -> 
     arrows = ["↑" if m.higher_is_better else "↓" for m in task.metrics]
     header = " | ".join(f"{n} {a}" for n, a in zip(names, arrows, strict=True))
     lines = [f"### {task.env_id}", "",
-             f"{episodes} held-out episodes per entry; estimate [95 % bootstrap interval].", "",
+             f"{episodes} held-out episodes per entry (and per training seed where an entry has "
+             "several, stratified by seed); estimate [95 % bootstrap interval].", "",
              f"| entry | {header} |", "|---" * (len(names) + 1) + "|"]
     for row in rows:
         cells = [_interval_text(row["metrics"][m.name]) for m in task.metrics]
-        lines.append(f"| {row['entry']} | " + " | ".join(cells) + " |")
+        label = row["entry"]
+        if len(row.get("training_seeds", [])) > 1:
+            label += f" ({len(row['training_seeds'])} seeds)"
+        if row.get("error"):
+            label += f" — **{row['error']}**"
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -208,49 +227,94 @@ def plot_task(task: TaskSpec, rows: list[dict[str, Any]], out: Path) -> Path:
     return out
 
 
+def task_jobs(task: TaskSpec, entries: Sequence[Entry], episodes: int,
+              seed_base: int = HELD_OUT_SEED_BASE,
+              env_kwargs: dict[str, Any] | None = None) -> list[EpisodeJob]:
+    """One job per (entry, training seed) on ``task``, over ``episodes`` held-out seeds."""
+    seeds = tuple(range(seed_base, seed_base + episodes))
+    kwargs = dict(task.env_kwargs if env_kwargs is None else env_kwargs)
+    return [EpisodeJob(task.env_id, entry, seeds, kwargs) for entry in entries]
+
+
+def gather_rows(jobs: Sequence[EpisodeJob], results: Sequence[Any]) -> list[dict[str, Any]]:
+    """Job results grouped by entry name: all training seeds of an entry in one row."""
+    grouped: dict[str, dict[str, Any]] = {}
+    for job, result in zip(jobs, results, strict=True):
+        row = grouped.setdefault(job.entry.name, {"entry": job.entry.name,
+                                                  "kind": job.entry.kind, "episodes": []})
+        row["episodes"] += result.episodes
+        if result.error and not row.get("error"):
+            row["error"] = result.error
+    return list(grouped.values())
+
+
 def run_leaderboard(out_dir: Path, checkpoints: Sequence[Entry] = (), tasks: Sequence[str] | None
-                    = None, episodes: int | None = None, full: bool = False, workers: int = 2,
-                    soccer: bool = True, progress: bool = True) -> dict[str, Any]:
-    """Evaluate everything, write ``leaderboard.{md,json}`` and PNGs; returns the JSON dict."""
+                    = None, episodes: int | None = None, full: bool = False,
+                    workers: int | None = None, soccer: bool = True, progress: bool = True,
+                    executor: Executor | None = None, ray: str | None = None,
+                    resume: bool = True, fresh: bool = False,
+                    matches: int | None = None) -> dict[str, Any]:
+    """Evaluate everything, write ``leaderboard.{md,json}`` and PNGs; returns the JSON dict.
+
+    ``executor`` (or ``workers`` / ``ray``, see ``executor.make_executor``) runs the units;
+    ``resume`` reads finished units back from ``leaderboard_units.jsonl`` in ``out_dir``
+    (``fresh`` discards it first). ``episodes`` sets every task's budget, ``matches`` the round
+    robin's (``episodes`` too, when ``matches`` is not given).
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     chosen = [TASKS[t] for t in (tasks or TASKS) if t in TASKS]
-    jobs, notes = [], []
+    owned = executor is None
+    executor = executor or make_executor(workers, ray)
+    store = ResultsStore(out_dir / "leaderboard_units.jsonl" if resume else None, fresh=fresh)
+    jobs, notes, task_of = [], [], []
     for task in chosen:
         n = episodes or (task.full_episodes if full else task.episodes)
         task_entries, task_notes = entries_for_task(task, checkpoints)
         notes += task_notes
-        jobs += [(task, entry, n) for entry in task_entries]
+        new = task_jobs(task, task_entries, n)
+        jobs += new
+        task_of += [task.env_id] * len(new)
     start = time.perf_counter()
-    results = map_jobs(_evaluate_job, jobs, workers, "leaderboard", progress)
+    try:
+        results = play_jobs(jobs, executor, store, "leaderboard", progress)
+        report: dict[str, Any] = {"protocol": {
+            "held_out_seed_base": HELD_OUT_SEED_BASE, "deterministic": True,
+            "interval": "95 % percentile bootstrap, 2000 resamples, stratified by training "
+                        "seed"}, "executor": executor.describe(), "tasks": {}, "notes": notes}
+        sections = []
+        for task in chosen:
+            picked = [k for k, env_id in enumerate(task_of) if env_id == task.env_id]
+            if not picked:
+                continue
+            task_results = gather_rows([jobs[k] for k in picked], [results[k] for k in picked])
+            rows = summarise_task(task, task_results)
+            n = len(jobs[picked[0]].seeds)
+            report["tasks"][task.env_id] = {"episodes": n, "rows": rows,
+                                            "raw": {r["entry"]: r["episodes"]
+                                                    for r in task_results}}
+            sections.append(task_markdown(task, rows, n))
+            figure = out_dir / f"leaderboard_{task.env_id.split('/')[-1]}.png"
+            plot_task(task, rows, figure)
+            sections.append(f"![{task.env_id}]({figure.name})\n")
+        if soccer:
+            from mavsoccer.agents.round_robin import run_round_robin
 
-    report: dict[str, Any] = {"protocol": {
-        "held_out_seed_base": HELD_OUT_SEED_BASE, "deterministic": True,
-        "interval": "95 % percentile bootstrap, 2000 resamples"}, "tasks": {}, "notes": notes}
-    sections = []
-    for task in chosen:
-        task_results = [r for r in results if r["task"] == task.env_id]
-        if not task_results:
-            continue
-        rows = summarise_task(task, task_results)
-        n = len(task_results[0]["episodes"])
-        report["tasks"][task.env_id] = {"episodes": n, "rows": rows,
-                                        "raw": {r["entry"]: r["episodes"] for r in task_results}}
-        sections.append(task_markdown(task, rows, n))
-        figure = out_dir / f"leaderboard_{task.env_id.split('/')[-1]}.png"
-        plot_task(task, rows, figure)
-        sections.append(f"![{task.env_id}]({figure.name})\n")
-    if soccer:
-        from mavsoccer.agents.round_robin import run_round_robin
-
-        soccer_report = run_round_robin(out_dir, checkpoints, full=full, progress=progress,
-                                        workers=workers, matches=episodes)
-        report["soccer"] = soccer_report["json"]
-        sections.append(soccer_report["markdown"])
+            soccer_report = run_round_robin(out_dir, checkpoints, full=full, progress=progress,
+                                            matches=matches or episodes, executor=executor,
+                                            store=store)
+            report["soccer"] = soccer_report["json"]
+            sections.append(soccer_report["markdown"])
+    finally:
+        if owned:
+            executor.close()
     report["wall_time_s"] = round(time.perf_counter() - start, 1)
+    report["units_resumed"] = store.resumed
     header = ["# mavsoccer leaderboard", "",
               f"Held-out seeds from {HELD_OUT_SEED_BASE}; deterministic actions; "
-              f"{report['wall_time_s']:.0f} s wall time.", ""]
+              f"{report['wall_time_s']:.0f} s wall time on {report['executor']}"
+              + (f" ({store.resumed} units read back from the results store)"
+                 if store.resumed else "") + ".", ""]
     if notes:
         header += ["Notes:", *[f"- {note}" for note in notes], ""]
     (out_dir / "leaderboard.md").write_text("\n".join(header) + "\n".join(sections))

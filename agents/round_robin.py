@@ -4,7 +4,12 @@ A match is one episode of ``OmniSoccer5v5-v0``: the row team controls ``team`` (
 "yellow"), the column team is the env's opponent. Every ordered pairing plays ``matches``
 held-out seeds, so each unordered pairing is played from both ends of the field with the same
 seeds. Reported: a cross table of the row team's mean goal difference with a 95 % bootstrap
-interval (stratified by side), openskill ordinals and Elo from all matches, and a heat map PNG.
+interval (stratified by side, and by training seed where a team has several checkpoints),
+openskill ordinals and Elo from all matches, and a heat map PNG.
+
+Each match is one unit of work on the executor the leaderboard was given, with its result kept
+in the results store (``agents/executor.py``, ``agents/results_store.py``); a team whose matches
+crash is named in a note and its finished matches still count.
 """
 
 from __future__ import annotations
@@ -18,7 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from mavsoccer.agents.evaluate import HELD_OUT_SEED_BASE, make_env, map_jobs
+from mavsoccer.agents.evaluate import HELD_OUT_SEED_BASE, make_env
+from mavsoccer.agents.executor import Executor, Failure, make_executor
 from mavsoccer.agents.ratings import MatchResult, elo_ratings, openskill_ratings
 from mavsoccer.agents.stats import bootstrap_interval
 from mavsoccer.baselines import AsOpponent
@@ -30,8 +36,11 @@ SOCCER = "mavsoccer/OmniSoccer5v5-v0"
 
 @dataclass(frozen=True)
 class RoundRobinConfig:
-    matches: int = 5  # per ordered pairing (so 2 x matches per pair of teams)
-    full_matches: int = 10
+    # Per pairing and side. Five a side gave intervals that a rerun on another CPU missed (the
+    # matches are chaotic: a 1-ulp difference is a fresh sample); 20 a side is what the
+    # ``coverage`` check is run against.
+    matches: int = 20
+    full_matches: int = 40
     match_seconds: float = 30.0
     full_match_seconds: float = 60.0
     env_kwargs: tuple[tuple[str, Any], ...] = ()
@@ -44,6 +53,7 @@ class TeamEntry:
     name: str
     kind: str  # "baseline" or "checkpoint"
     source: str
+    training_seed: int | None = None  # one of several checkpoints of one team (same name)
 
     def make(self, env: Any) -> Any:
         if self.kind == "baseline":
@@ -79,27 +89,56 @@ def play_match(row: TeamEntry, column: TeamEntry, side: str, seed: int,
     return MatchResult(column.name, row.name, goals_against, goals_for)
 
 
-def _match_job(job: tuple[TeamEntry, TeamEntry, str, int, dict[str, Any]]) -> MatchResult:
-    return play_match(*job)
+def match_unit(job: tuple[TeamEntry, TeamEntry, str, int, dict[str, Any]]) -> dict[str, Any]:
+    """One match as plain data (runs on a worker): the MatchResult and both training seeds."""
+    from mavsoccer.agents.dispatch import pin_torch_threads
+
+    row, column = job[0], job[1]
+    if "checkpoint" in (row.kind, column.kind):
+        pin_torch_threads()
+    result = play_match(*job)
+    blue, yellow = (row, column) if job[2] == "blue" else (column, row)
+    return {**vars(result), "blue_seed": blue.training_seed, "yellow_seed": yellow.training_seed}
 
 
-def cross_table(teams: Sequence[str], results: Sequence[MatchResult]) -> dict[str, dict]:
-    """Row team's goal difference against each column team, both sides pooled."""
+def _match_key(job: tuple[TeamEntry, TeamEntry, str, int, dict[str, Any]],
+               fingerprints: dict[str, str]) -> str:
+    from mavsoccer.agents.results_store import file_fingerprint, unit_key
+
+    def team(t: TeamEntry) -> tuple:
+        if t.kind != "baseline" and t.source not in fingerprints:
+            fingerprints[t.source] = file_fingerprint(t.source)
+        return (t.name, t.kind, t.source, fingerprints.get(t.source, ""), t.training_seed)
+
+    row, column, side, seed, env_kwargs = job
+    return unit_key("match", team(row), team(column), side, int(seed),
+                    sorted(env_kwargs.items()))
+
+
+def cross_table(teams: Sequence[str], results: Sequence[MatchResult],
+                seeds: Sequence[tuple[Any, Any]] | None = None) -> dict[str, dict]:
+    """Row team's goal difference against each column team, both sides pooled.
+
+    Strata: the side, and the (blue, yellow) training seeds of each match when ``seeds`` gives
+    them, so that every resample keeps each side's and each checkpoint pair's share."""
+    seeds = list(seeds) if seeds is not None else [(None, None)] * len(results)
     table: dict[str, dict] = {}
     for a in teams:
         table[a] = {}
         for b in teams:
             if a == b:
                 continue
-            diffs, sides = [], []
-            for m in results:
+            diffs, strata = [], []
+            for m, (blue_seed, yellow_seed) in zip(results, seeds, strict=True):
                 if m.blue == a and m.yellow == b:
                     diffs.append(m.blue_goals - m.yellow_goals)
-                    sides.append(0)
+                    strata.append(("blue", blue_seed, yellow_seed))
                 elif m.yellow == a and m.blue == b:
                     diffs.append(m.yellow_goals - m.blue_goals)
-                    sides.append(1)
-            table[a][b] = bootstrap_interval(diffs, strata=sides).as_dict()
+                    strata.append(("yellow", yellow_seed, blue_seed))
+            labels = sorted(set(strata), key=repr)
+            table[a][b] = bootstrap_interval(
+                diffs, strata=[labels.index(s) for s in strata]).as_dict()
     return table
 
 
@@ -137,55 +176,103 @@ def team_entries(checkpoints: Sequence[Any] = ()) -> list[TeamEntry]:
     from mavsoccer.baselines import agents_for_env
 
     teams = [TeamEntry(name, "baseline", name) for name in agents_for_env(SOCCER)]
-    teams += [TeamEntry(e.name, "checkpoint", e.source) for e in checkpoints
-              if e.env_id in (SOCCER, "mavsoccer/Soccer5v5-v0")]
+    teams += [TeamEntry(e.name, "checkpoint", e.source, getattr(e, "training_seed", None))
+              for e in checkpoints if e.env_id in (SOCCER, "mavsoccer/Soccer5v5-v0")]
     return teams
 
 
+def round_robin_jobs(teams: Sequence[TeamEntry], n_matches: int, env_kwargs: dict[str, Any],
+                     seed_base: int = HELD_OUT_SEED_BASE) -> list[tuple]:
+    """Every unordered pairing of team names, each checkpoint pair, both sides, every seed."""
+    names = sorted({t.name for t in teams})
+    jobs = []
+    for a, b in itertools.combinations(names, 2):
+        for row in (t for t in teams if t.name == a):
+            for column in (t for t in teams if t.name == b):
+                for k in range(n_matches):
+                    jobs.append((row, column, "blue", seed_base + k, env_kwargs))
+                    jobs.append((row, column, "yellow", seed_base + k, env_kwargs))
+    return jobs
+
+
+def play_round_robin(jobs: Sequence[tuple], executor: Executor | None = None, store: Any = None,
+                     progress: bool = True) -> tuple[list[MatchResult], list, list[str]]:
+    """Matches, their (blue, yellow) training seeds, and a note per team whose matches crashed."""
+    from mavsoccer.agents.results_store import run_units
+
+    fingerprints: dict[str, str] = {}
+    keys = [_match_key(job, fingerprints) for job in jobs]
+    values = run_units(match_unit, jobs, keys, executor, store, "5v5 round robin", progress)
+    results, seeds, crashes = [], [], {}
+    for job, value in zip(jobs, values, strict=True):
+        if isinstance(value, Failure):
+            for team in (job[0].name, job[1].name):
+                crashes.setdefault(team, []).append(value.error)
+            continue
+        seeds.append((value.pop("blue_seed"), value.pop("yellow_seed")))
+        results.append(MatchResult(**value))
+    notes = [f"{team}: {len(errors)} matches crashed, first: {errors[0]}"
+             for team, errors in crashes.items()]
+    return results, seeds, notes
+
+
 def run_round_robin(out_dir: Path, checkpoints: Sequence[Any] = (), full: bool = False,
-                    matches: int | None = None, workers: int = 2, progress: bool = True,
-                    config: RoundRobinConfig = RoundRobinConfig()) -> dict[str, Any]:
+                    matches: int | None = None, workers: int | None = None,
+                    progress: bool = True, config: RoundRobinConfig = RoundRobinConfig(),
+                    executor: Executor | None = None, store: Any = None,
+                    seed_base: int = HELD_OUT_SEED_BASE, write: bool = True) -> dict[str, Any]:
     """Play the round robin; returns ``{"json": ..., "markdown": ...}`` and writes the PNG."""
     teams = team_entries(checkpoints)
     n_matches = matches or (config.full_matches if full else config.matches)
     env_kwargs = {"match_seconds": config.full_match_seconds if full else config.match_seconds,
                   **dict(config.env_kwargs)}
-    jobs = []
-    for row, column in itertools.permutations(teams, 2):
-        if row.name > column.name:
-            continue  # each unordered pair once, played from both sides below
-        for k in range(n_matches):
-            seed = HELD_OUT_SEED_BASE + k
-            jobs.append((row, column, "blue", seed, env_kwargs))
-            jobs.append((row, column, "yellow", seed, env_kwargs))
-    results = map_jobs(_match_job, jobs, workers, "5v5 round robin", progress)
+    jobs = round_robin_jobs(teams, n_matches, env_kwargs, seed_base)
+    owned = executor is None
+    executor = executor or make_executor(workers)
+    try:
+        results, seeds, notes = play_round_robin(jobs, executor, store, progress)
+    finally:
+        if owned:
+            executor.close()
 
-    names = [t.name for t in teams]
-    table = cross_table(names, results)
+    names = list(dict.fromkeys(t.name for t in teams))
+    table = cross_table(names, results, seeds)
     skill = openskill_ratings(results, names)
     elo = elo_ratings(results, names)
     order = sorted(names, key=lambda t: -skill[t]["ordinal"])
-    figure = plot_cross_table(order, table, Path(out_dir) / "leaderboard_soccer5v5.png")
+    figure = Path(out_dir) / "leaderboard_soccer5v5.png"
+    if write:
+        plot_cross_table(order, table, figure)
+    several = {t.name for t in teams if sum(u.name == t.name for u in teams) > 1}
     lines = ["### mavsoccer/OmniSoccer5v5-v0 — round robin", "",
              f"{n_matches} held-out seeds per pairing and side, {env_kwargs['match_seconds']:.0f} s"
-             " matches; goal difference per match, mean [95 % bootstrap interval].", "",
+             " matches; goal difference per match, mean [95 % bootstrap interval, stratified by "
+             "side and training seed].", "",
              "| team | openskill ordinal | Elo | " + " | ".join(f"vs {t}" for t in order) + " |",
              "|---" * (len(order) + 3) + "|"]
     for a in order:
         cells = [_goal_difference_text(table[a][b]) if a != b else "—" for b in order]
-        lines.append(f"| {a} | {skill[a]['ordinal']:.2f} | {elo[a]:.0f} | " + " | ".join(cells)
-                     + " |")
+        label = a + (" (several seeds)" if a in several else "")
+        lines.append(f"| {label} | {skill[a]['ordinal']:.2f} | {elo[a]:.0f} | "
+                     + " | ".join(cells) + " |")
+    if notes:
+        lines += ["", "Crashed:", *[f"- {note}" for note in notes]]
     lines += ["", f"![5v5 round robin]({figure.name})", ""]
     report = {
         "teams": names,
         "matches_per_side": n_matches,
+        "seed_base": seed_base,
         "env_kwargs": env_kwargs,
         "results": [vars(m) for m in results],
+        "training_seeds": seeds,
         "cross_table": table,
         "openskill": skill,
         "elo": elo,
+        "notes": notes,
     }
-    (Path(out_dir) / "round_robin.json").write_text(json.dumps(report, indent=2, allow_nan=True))
+    if write:
+        (Path(out_dir) / "round_robin.json").write_text(json.dumps(report, indent=2,
+                                                                   allow_nan=True))
     return {"json": report, "markdown": "\n".join(lines)}
 
 

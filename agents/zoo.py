@@ -4,6 +4,10 @@ Each entry folder holds ``model.zip`` (a safe checkpoint, see ``checkpoints.py``
 (env id and kwargs, algorithm, command, seed, wall time, timesteps), ``config.yaml`` (the exact
 hyper-parameters) and ``learning_curve.png``. An entry is named by its folder, e.g.
 ``ppo-MAVWaypoint``, and plays the env it was trained on.
+
+An entry may hold several training seeds: besides its own ``model.zip`` (the seed in its
+``meta.json``), ``seeds/<k>/model.zip`` with its ``meta.json`` for every further seed ``k``.
+The leaderboard plays every seed's checkpoint and reports the entry across them.
 """
 
 from __future__ import annotations
@@ -36,6 +40,17 @@ class ZooEntry:
     @property
     def env_kwargs(self) -> dict[str, Any]:
         return dict(self.meta.get("env_kwargs") or {})
+
+    def checkpoints(self) -> list[tuple[int | None, Path]]:
+        """(training seed, model.zip) of every seed this entry holds, its own first."""
+        found = [(self.meta.get("seed"), self.checkpoint)]
+        seeds_dir = self.folder / "seeds"
+        if seeds_dir.is_dir():
+            for folder in sorted(seeds_dir.iterdir(), key=lambda p: p.name):
+                meta, model = folder / "meta.json", folder / "model.zip"
+                if meta.is_file() and model.is_file():
+                    found.append((json.loads(meta.read_text()).get("seed"), model))
+        return found
 
     @property
     def kind(self) -> str:
