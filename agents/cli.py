@@ -163,6 +163,43 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from mavsoccer.agents.sweep import parse_param, run_sweep
+
+    params = [parse_param(text, args.env_id) for text in args.param]
+    entries = _checkpoint_entries(args.agent or [])
+    with _executor(args) as executor:
+        for param, values in params:
+            report = run_sweep(args.env_id, param, values, Path(args.out), entries,
+                               agents=args.only, episodes=args.episodes, executor=executor,
+                               fresh=args.fresh, progress=not args.no_progress)
+            stem = f"sweep_{report['env_id'].split('/')[-1]}_{param.name}"
+            print((Path(args.out) / f"{stem}.md").read_text())
+            print(f"wrote {args.out}/{stem}.json, .md and .png")
+    return 0
+
+
+def _cmd_coverage(args: argparse.Namespace) -> int:
+    from mavsoccer.agents.results_store import ResultsStore
+    from mavsoccer.agents.round_robin import coverage_check
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    store = ResultsStore(out / "leaderboard_units.jsonl")  # the leaderboard's matches count
+    with _executor(args) as executor:
+        report = coverage_check(out, _checkpoint_entries(args.agent or []), matches=args.matches,
+                                executor=executor, store=store, progress=not args.no_progress)
+    for cell in report["cells"]:
+        one, two = cell["first"], cell["second"]
+        print(f"{cell['row']} vs {cell['column']}: first {one['estimate']:+.2f} "
+              f"[{one['low']:+.2f}, {one['high']:+.2f}], second {two['estimate']:+.2f} "
+              + ("inside" if cell["covered"] else "OUTSIDE"))
+    print(f"{report['covered']} of {report['pairings']} pairings covered "
+          f"({report['matches_per_side']} matches a side; about 83 % expected of honest 95 % "
+          f"intervals) -> {out}/coverage.json")
+    return 0
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from mavsoccer.agents.reproduce import REPRODUCTIONS, load_reproduction
 
@@ -251,6 +288,32 @@ def build_parser() -> argparse.ArgumentParser:
     lb.add_argument("--no-progress", action="store_true")
     _add_executor_flags(lb)
     lb.set_defaults(func=_cmd_leaderboard)
+
+    sw = sub.add_parser("sweep", help="every entry of a task across the values of an env "
+                        "parameter: metric-vs-parameter PNGs with intervals")
+    sw.add_argument("env_id")
+    sw.add_argument("--param", action="append", required=True,
+                    help="name=v1,v2,... e.g. latency_frames=0,2,4,7,9 (repeatable); soccer: "
+                    "latency_frames, variation_scale, mu_std, vision_noise; MAV: wind, "
+                    "sensor_noise, estimator")
+    sw.add_argument("--episodes", type=int, help="per entry and value (default: the task's)")
+    sw.add_argument("--only", nargs="+", help="only these entries")
+    sw.add_argument("--agent", action="append", help="also sweep this checkpoint (repeatable)")
+    sw.add_argument("--out", default="results/sweep")
+    sw.add_argument("--fresh", action="store_true", help="discard OUT/sweep_units.jsonl")
+    sw.add_argument("--no-progress", action="store_true")
+    _add_executor_flags(sw)
+    sw.set_defaults(func=_cmd_sweep)
+
+    cv = sub.add_parser("coverage", help="rerun the 5v5 round robin on other match seeds: how "
+                        "often the first run's intervals cover the second's estimates")
+    cv.add_argument("--out", default="results")
+    cv.add_argument("--matches", type=int, help="per pairing and side (default: the "
+                    "leaderboard's)")
+    cv.add_argument("--agent", action="append", help="also play this team checkpoint")
+    cv.add_argument("--no-progress", action="store_true")
+    _add_executor_flags(cv)
+    cv.set_defaults(func=_cmd_coverage)
 
     rp = sub.add_parser("reproduce", help="redraw the chapters' figures (PNG) and tables")
     rp.add_argument("name", nargs="?", default="all", help="a reproduction name, or all")

@@ -280,3 +280,38 @@ def _goal_difference_text(d: dict[str, float]) -> str:
     if not np.isfinite(d["estimate"]):
         return "n/a"
     return f"{d['estimate']:+.2f} [{d['low']:+.2f}, {d['high']:+.2f}]"
+
+
+# Seeds of a replication: far from the held-out range's first thousands, never used elsewhere.
+REPLICATION_SEED_BASE = 2_000_000
+
+
+def coverage_check(out_dir: Path, checkpoints: Sequence[Any] = (), matches: int | None = None,
+                   executor: Executor | None = None, store: Any = None, progress: bool = True,
+                   config: RoundRobinConfig = RoundRobinConfig(),
+                   replication_seed_base: int = REPLICATION_SEED_BASE) -> dict[str, Any]:
+    """Rerun the round robin on other match seeds: how often does the first run's 95 % interval
+    of a pairing's goal difference contain the second run's estimate?
+
+    Were the intervals honest, a fresh sample's estimate would fall inside about 83 % of the
+    time (not 95 %: both estimates vary, so their difference has sqrt(2) times the spread of
+    one; P(|Z| < 1.96 / sqrt(2)) = 0.834). Far fewer means intervals too narrow to hold on
+    another machine, where every match is a fresh sample (a 1-ulp difference grows chaotically).
+    """
+    first = run_round_robin(out_dir, checkpoints, matches=matches, progress=progress,
+                            config=config, executor=executor, store=store, write=False)["json"]
+    second = run_round_robin(out_dir, checkpoints, matches=matches, progress=progress,
+                             config=config, executor=executor, store=store,
+                             seed_base=replication_seed_base, write=False)["json"]
+    cells = []
+    for a, b in itertools.combinations(first["teams"], 2):
+        one, two = first["cross_table"][a][b], second["cross_table"][a][b]
+        inside = bool(one["low"] <= two["estimate"] <= one["high"])
+        cells.append({"row": a, "column": b, "first": one, "second": two, "covered": inside})
+    covered = sum(c["covered"] for c in cells)
+    report = {"matches_per_side": first["matches_per_side"], "seed_bases": [
+        first["seed_base"], second["seed_base"]], "pairings": len(cells), "covered": covered,
+        "coverage": covered / len(cells) if cells else float("nan"), "expected": 0.834,
+        "cells": cells}
+    (Path(out_dir) / "coverage.json").write_text(json.dumps(report, indent=2, allow_nan=True))
+    return report
