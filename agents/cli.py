@@ -119,9 +119,35 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 def _cmd_train(args: argparse.Namespace) -> int:
     from mavsoccer.agents.train import train
 
+    if args.seeds is not None:
+        from mavsoccer.agents.tune import parse_seeds, train_seeds
+
+        seeds = parse_seeds(args.seeds)
+        out = train_seeds(args.env_id, args.algo, seeds, runs_dir=args.runs_dir,
+                          timesteps=args.timesteps, config_path=args.config,
+                          ray_address=args.ray)
+        for seed, run_dir in out["runs"].items():
+            print(f"seed {seed}: {run_dir}")
+        for seed, error in out["errors"].items():
+            print(f"seed {seed}: FAILED {error}")
+        if out["curves"]:
+            print(f"learning curves of all seeds: {out['curves']}")
+        return 0 if not out["errors"] else 1
     result = train(args.env_id, args.algo, config_path=args.config, timesteps=args.timesteps,
                    seed=args.seed, runs_dir=args.runs_dir, progress=not args.no_progress)
     print(f"trained {result.timesteps} steps in {result.wall_time_s:.0f} s -> {result.checkpoint}")
+    return 0
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from mavsoccer.agents.tune import tune_hyperparams
+
+    out = tune_hyperparams(args.env_id, args.algo, args.trials, timesteps=args.timesteps,
+                           config_path=args.config, runs_dir=args.runs_dir,
+                           ray_address=args.ray, eval_episodes=args.eval_episodes,
+                           seed=args.seed)
+    print(f"best of {out['trials']} trials: {out['metric']} score {out['score']:.4g} with "
+          f"{out['best_config']} -> {out['path']}")
     return 0
 
 
@@ -271,7 +297,23 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--runs-dir", default="runs", help="runs/<env>/<algo>/<seed>/ under here")
     tr.add_argument("--no-progress", action="store_true")
+    tr.add_argument("--seeds", help="several seeds as Ray Tune trials, e.g. 0-4 or 0,2,5")
+    tr.add_argument("--ray", metavar="ADDRESS", help="with --seeds: 'auto' or a cluster "
+                    "address (default: a local Ray)")
     tr.set_defaults(func=_cmd_train)
+
+    tu = sub.add_parser("tune", help="search hyper-parameters with Ray Tune and Optuna, "
+                        "scored on validation seeds; writes <Env>.tuned.yaml beside the YAML")
+    tu.add_argument("env_id")
+    tu.add_argument("--algo", required=True, choices=["ppo", "sac", "td3", "recurrent_ppo"])
+    tu.add_argument("--trials", type=int, required=True)
+    tu.add_argument("--timesteps", type=int, help="per trial (default: the config's)")
+    tu.add_argument("--config", help="the YAML to start from (default: the shipped one)")
+    tu.add_argument("--eval-episodes", type=int, default=5)
+    tu.add_argument("--seed", type=int, default=0, help="training seed and sampler seed")
+    tu.add_argument("--runs-dir", default="runs")
+    tu.add_argument("--ray", metavar="ADDRESS", help="'auto' or a cluster address")
+    tu.set_defaults(func=_cmd_tune)
 
     lb = sub.add_parser("leaderboard", help="every entry on every task, held-out seeds")
     lb.add_argument("--out", default="results")
