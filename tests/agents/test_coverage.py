@@ -62,3 +62,21 @@ def test_task_rows_stratify_episodes_by_training_seed_and_name_the_seeds():
     assert final["estimate"] == pytest.approx(0.5)
     assert final["low"] == pytest.approx(0.5) and final["high"] == pytest.approx(0.5)
     assert np.isfinite(final["n"])
+
+
+def test_a_zoo_entry_holds_several_training_seeds(tmp_path):
+    import json
+
+    from mavsoccer.agents.zoo import zoo_entries
+
+    folder = tmp_path / "ppo-X"
+    (folder / "seeds" / "1").mkdir(parents=True)
+    (folder / "seeds" / "2").mkdir()
+    (folder / "meta.json").write_text(json.dumps({"env_id": GOTO, "seed": 0}))
+    (folder / "model.zip").write_bytes(b"zip")
+    (folder / "seeds" / "1" / "meta.json").write_text(json.dumps({"env_id": GOTO, "seed": 1}))
+    (folder / "seeds" / "1" / "model.zip").write_bytes(b"zip")
+    (folder / "seeds" / "2" / "meta.json").write_text(json.dumps({"env_id": GOTO, "seed": 2}))
+    entry = zoo_entries(tmp_path)["ppo-X"]
+    assert [(seed, path.parent.name) for seed, path in entry.checkpoints()] == [
+        (0, "ppo-X"), (1, "1")]  # seeds/2 has no model.zip: not a seed of this entry
