@@ -39,7 +39,8 @@ from mavsoccer.agents.executor import Executor, make_executor
 from mavsoccer.agents.results_store import ResultsStore
 from mavsoccer.agents.stats import Interval, bootstrap_interval, iqm, mean
 
-__all__ = ["Entry", "MetricSpec", "TASKS", "TaskSpec", "run_leaderboard"]
+__all__ = ["Entry", "MetricSpec", "TASKS", "TaskSpec", "gather_rows", "run_leaderboard",
+           "task_jobs"]
 
 MAV = "mavsoccer/MAVWaypoint-v0"
 DRIVE = "mavsoccer/OmniDrive-v0"

@@ -29,7 +29,8 @@ from mavsoccer.agents.ratings import MatchResult, elo_ratings, openskill_ratings
 from mavsoccer.agents.stats import bootstrap_interval
 from mavsoccer.baselines import AsOpponent
 
-__all__ = ["RoundRobinConfig", "TeamEntry", "play_match", "run_round_robin"]
+__all__ = ["REPLICATION_SEED_BASE", "RoundRobinConfig", "TeamEntry", "coverage_check", "match_unit",
+           "play_match", "play_round_robin", "round_robin_jobs", "run_round_robin"]
 
 SOCCER = "mavsoccer/OmniSoccer5v5-v0"
 
