@@ -161,7 +161,8 @@ def test_a_local_pool_whose_worker_dies_is_rebuilt_and_finishes(tmp_path):
 
 def test_importing_the_envs_and_agents_never_imports_ray():
     code = ("import sys, mavsoccer.envs, mavsoccer.agents, mavsoccer.agents.leaderboard, "
-            "mavsoccer.agents.executor, mavsoccer.agents.dispatch, mavsoccer.agents.cli; "
+            "mavsoccer.agents.executor, mavsoccer.agents.dispatch, mavsoccer.agents.cli, "
+            "mavsoccer.agents.sweep, mavsoccer.agents.tune, mavsoccer.agents.ray_vec_env; "
             "print('ray' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
