@@ -66,6 +66,7 @@ def test_ray_actors_step_exactly_like_a_dummy_vec_env(local_ray):
         remote.close()
 
 
+@pytest.mark.slow  # a PPO update on top of actor start-up: about 90 s on a loaded 2-core machine
 def test_sb3_learns_the_same_weights_on_ray_envs(local_ray):
     import torch
     from stable_baselines3 import PPO
