@@ -115,7 +115,17 @@ class RayVecEnv(VecEnv):
             ray.init(address=ray_address, log_to_driver=False,
                      **({} if ray_address else {"include_dashboard": False}))
         self._ray = ray
-        host = ray.remote(**({"num_cpus": 1} | dict(actor_options or {})))(EnvHost)
+        options = {"num_cpus": 1} | dict(actor_options or {})
+        wanted = options["num_cpus"] * len(vec_env_fns)
+        available = ray.cluster_resources().get("CPU", 0.0)
+        if wanted > available:
+            import warnings
+
+            # Ray queues actors it cannot place: without this, reset() would wait forever
+            warnings.warn(f"{len(vec_env_fns)} actors of {options['num_cpus']} CPU need "
+                          f"{wanted:g} CPUs, the cluster has {available:g}: pass more "
+                          "envs_per_actor or actor_options={'num_cpus': ...}", stacklevel=2)
+        host = ray.remote(**options)(EnvHost)
         self.actors = [host.remote(fn) for fn in vec_env_fns]
         spaces = ray.get([actor.spaces.remote() for actor in self.actors])
         self.sizes = [n for _, _, n in spaces]
