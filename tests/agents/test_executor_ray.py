@@ -3,8 +3,11 @@ when a Ray worker is killed mid-run."""
 
 from __future__ import annotations
 
+import json
 import os
 import signal
+import subprocess
+import sys
 import threading
 import time
 
@@ -69,7 +72,17 @@ def _ray_task_workers() -> list:
 def test_a_killed_ray_worker_is_retried_and_the_table_is_the_same(local_ray):
     entry = Entry("guidance", "baseline", "guidance")
     job = EpisodeJob(MAV, entry, tuple(range(1_000_000, 1_000_006)), {"time_limit_s": 20.0})
-    expected = play_jobs([job], SerialExecutor(), progress=False)[0]
+    # The serial reference comes from a fresh interpreter: in the full suite this worker process
+    # has run other tests first, and a MAV episode played here after them was seen to differ in
+    # the 11th digit from one played in any fresh process (state left behind by some test).
+    code = ("import json; from mavsoccer.agents.dispatch import EpisodeJob, play_jobs; "
+            "from mavsoccer.agents.leaderboard import Entry; "
+            "job = EpisodeJob('mavsoccer/MAVWaypoint-v0', Entry('guidance', 'baseline', "
+            "'guidance'), tuple(range(1_000_000, 1_000_006)), {'time_limit_s': 20.0}); "
+            "print(json.dumps(play_jobs([job], progress=False)[0].episodes))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    expected = json.loads(out.stdout.strip().splitlines()[-1])
     killed = []
 
     def kill_one() -> None:
@@ -88,4 +101,4 @@ def test_a_killed_ray_worker_is_retried_and_the_table_is_the_same(local_ray):
     killer.join()
     assert killed, "no Ray worker was found running a unit"
     assert result.failures == []
-    assert result.episodes == expected.episodes
+    assert result.episodes == expected
