@@ -42,6 +42,32 @@ def resolve_agent(name: str, env_id: str | None = None) -> Callable[[Any], Any]:
     raise ValueError(f"unknown agent {name!r}; known agents: {known}, or a checkpoint path")
 
 
+def agent_entry(name: str) -> Any:
+    """A picklable leaderboard ``Entry`` for ``name`` (what worker processes and Ray need)."""
+    from mavsoccer.agents.leaderboard import Entry
+    from mavsoccer.agents.zoo import zoo_entries
+    from mavsoccer.baselines import AGENTS
+
+    if name in AGENTS:
+        return Entry(name, "baseline", name)
+    resolve_agent(name)  # refuses an unknown name or a non-checkpoint with a clear error
+    zoo = zoo_entries()
+    return Entry(name, "checkpoint", str(zoo[name].checkpoint if name in zoo else Path(name)))
+
+
+def _add_executor_flags(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--workers", type=int, help="local processes (default: all cores)")
+    parser.add_argument("--ray", nargs="?", const="local", metavar="ADDRESS",
+                        help="run on Ray: 'auto' or an address joins a cluster; no value starts "
+                        "a local Ray")
+
+
+def _executor(args: argparse.Namespace) -> Any:
+    from mavsoccer.agents.executor import make_executor
+
+    return make_executor(args.workers, args.ray)
+
+
 def _parse_env_kwargs(text: str | None) -> dict[str, Any]:
     if not text:
         return {}
@@ -80,7 +106,8 @@ def format_summary_table(result: dict[str, Any]) -> str:
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from mavsoccer.agents import inputs
-    from mavsoccer.agents.evaluate import evaluate_agent, resolve_env_id
+    from mavsoccer.agents.dispatch import evaluate_parallel
+    from mavsoccer.agents.evaluate import resolve_env_id
 
     # Every input is checked before the first episode: a typo costs nothing.
     env_id = resolve_env_id(args.env_id)
@@ -89,12 +116,13 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     if args.json:
         inputs.check_output_file(args.json, "--json")
     env_kwargs = _parse_env_kwargs(args.env_kwargs)
-    factory = resolve_agent(args.agent, env_id)
+    resolve_agent(args.agent, env_id)  # refuses an unknown agent or one that cannot play env_id
     inputs.check_env_kwargs(env_id, env_kwargs)
-    result = evaluate_agent(
-        env_id, factory, args.agent, args.episodes, args.seed, env_kwargs,
-        progress=not args.no_progress,
-    )
+    inputs.check_count(args.workers, "--workers")
+    entry = agent_entry(args.agent)
+    with _executor(args) as executor:
+        result = evaluate_parallel(env_id, entry, args.episodes, args.seed, env_kwargs,
+                                   executor, progress=not args.no_progress)
     print(format_summary_table(result))
     if args.json:
         path = Path(args.json)
@@ -117,11 +145,37 @@ def _cmd_train(args: argparse.Namespace) -> int:
                 args.protocol, args.resume, args.hybrid)
     inputs.check_output_dir(args.resume or args.runs_dir,
                             "--resume" if args.resume else "--runs-dir")
+    if args.seeds is not None:
+        from mavsoccer.agents.tune import parse_seeds, train_seeds
+
+        seeds = parse_seeds(args.seeds)
+        out = train_seeds(args.env_id, args.algo, seeds, runs_dir=args.runs_dir,
+                          timesteps=args.timesteps, config_path=args.config,
+                          ray_address=args.ray)
+        for seed, run_dir in out["runs"].items():
+            print(f"seed {seed}: {run_dir}")
+        for seed, error in out["errors"].items():
+            print(f"seed {seed}: FAILED {error}")
+        if out["curves"]:
+            print(f"learning curves of all seeds: {out['curves']}")
+        return 0 if not out["errors"] else 1
     result = train(args.env_id, args.algo, config_path=args.config, timesteps=args.timesteps,
                    seed=args.seed, runs_dir=args.runs_dir, progress=not args.no_progress,
                    protocol_path=args.protocol, resume=args.resume, hybrid=args.hybrid,
                    checkpoint_every=args.checkpoint_every, stop_after=args.stop_after)
     print(f"trained {result.timesteps} steps in {result.wall_time_s:.0f} s -> {result.checkpoint}")
+    return 0
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from mavsoccer.agents.tune import tune_hyperparams
+
+    out = tune_hyperparams(args.env_id, args.algo, args.trials, timesteps=args.timesteps,
+                           config_path=args.config, runs_dir=args.runs_dir,
+                           ray_address=args.ray, eval_episodes=args.eval_episodes,
+                           seed=args.seed)
+    print(f"best of {out['trials']} trials: {out['metric']} score {out['score']:.4g} with "
+          f"{out['best_config']} -> {out['path']}")
     return 0
 
 
@@ -131,9 +185,13 @@ def _checkpoint_entries(paths: Sequence[str]) -> list[Any]:
     from mavsoccer.agents.leaderboard import Entry
     from mavsoccer.agents.zoo import checkpoint_provenance, zoo_entries
 
-    entries = [Entry(z.name, "checkpoint", str(z.checkpoint), z.env_id, z.env_kwargs,
-                     origin=z.provenance.kind, built_on=z.provenance.built_on)
-               for z in zoo_entries().values()]
+    entries = []
+    for z in zoo_entries().values():
+        seeds = z.checkpoints()  # several training seeds: one Entry each, one row together
+        entries += [Entry(z.name, "checkpoint", str(path), z.env_id, z.env_kwargs,
+                          training_seed=seed if len(seeds) > 1 else None,
+                          origin=z.provenance.kind, built_on=z.provenance.built_on)
+                    for seed, path in seeds]
     for raw in paths:
         meta = read_checkpoint_meta(Path(raw))  # refuses a non-checkpoint with a clear error
         name = f"{meta['algo']}-{meta['env_id'].split('/')[-1]}-seed{meta.get('seed')} (user)"
@@ -154,12 +212,51 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
     tasks = [resolve_env_id(t) for t in args.tasks] if args.tasks else None
     entries = _checkpoint_entries(args.agent or [])
     inputs.check_output_dir(args.out, "--out")
-    report = run_leaderboard(Path(args.out), entries, tasks=tasks, episodes=args.episodes,
-                             full=args.full, workers=args.workers, soccer=not args.no_soccer,
-                             progress=not args.no_progress)
+    with _executor(args) as executor:
+        report = run_leaderboard(Path(args.out), entries, tasks=tasks, episodes=args.episodes,
+                                 full=args.full, executor=executor, soccer=not args.no_soccer,
+                                 progress=not args.no_progress, fresh=args.fresh,
+                                 matches=args.matches)
     print((Path(args.out) / "leaderboard.md").read_text())
     print(f"wrote {args.out}/leaderboard.md, leaderboard.json and PNGs "
           f"in {report['wall_time_s']:.0f} s")
+    return 0
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from mavsoccer.agents.sweep import parse_param, run_sweep
+
+    params = [parse_param(text, args.env_id) for text in args.param]
+    entries = _checkpoint_entries(args.agent or [])
+    with _executor(args) as executor:
+        for param, values in params:
+            report = run_sweep(args.env_id, param, values, Path(args.out), entries,
+                               agents=args.only, episodes=args.episodes, executor=executor,
+                               fresh=args.fresh, progress=not args.no_progress)
+            stem = f"sweep_{report['env_id'].split('/')[-1]}_{param.name}"
+            print((Path(args.out) / f"{stem}.md").read_text())
+            print(f"wrote {args.out}/{stem}.json, .md and .png")
+    return 0
+
+
+def _cmd_coverage(args: argparse.Namespace) -> int:
+    from mavsoccer.agents.results_store import ResultsStore
+    from mavsoccer.agents.round_robin import coverage_check
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    store = ResultsStore(out / "leaderboard_units.jsonl")  # the leaderboard's matches count
+    with _executor(args) as executor:
+        report = coverage_check(out, _checkpoint_entries(args.agent or []), matches=args.matches,
+                                executor=executor, store=store, progress=not args.no_progress)
+    for cell in report["cells"]:
+        one, two = cell["first"], cell["second"]
+        print(f"{cell['row']} vs {cell['column']}: first {one['estimate']:+.2f} "
+              f"[{one['low']:+.2f}, {one['high']:+.2f}], second {two['estimate']:+.2f} "
+              + ("inside" if cell["covered"] else "OUTSIDE"))
+    print(f"{report['covered']} of {report['pairings']} pairings covered "
+          f"({report['matches_per_side']} matches a side; about 83 % expected of honest 95 % "
+          f"intervals) -> {out}/coverage.json")
     return 0
 
 
@@ -229,6 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--json", help="write the per-episode results and summary here")
     ev.add_argument("--env-kwargs", help="JSON object of env keyword arguments")
     ev.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_executor_flags(ev)
     ev.set_defaults(func=_cmd_evaluate)
 
     tr = sub.add_parser("train", help="train an SB3 agent from agents/configs/<algo>.yml "
@@ -252,7 +350,23 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--stop-after", type=int, metavar="STEPS", help="end this stage after "
                     "STEPS timesteps, checkpointed; continue it with --resume")
     tr.add_argument("--no-progress", action="store_true")
+    tr.add_argument("--seeds", help="several seeds as Ray Tune trials, e.g. 0-4 or 0,2,5")
+    tr.add_argument("--ray", metavar="ADDRESS", help="with --seeds: 'auto' or a cluster "
+                    "address (default: a local Ray)")
     tr.set_defaults(func=_cmd_train)
+
+    tu = sub.add_parser("tune", help="search hyper-parameters with Ray Tune and Optuna, "
+                        "scored on validation seeds; writes <Env>.tuned.yaml beside the YAML")
+    tu.add_argument("env_id")
+    tu.add_argument("--algo", required=True, choices=["ppo", "sac", "td3", "recurrent_ppo"])
+    tu.add_argument("--trials", type=int, required=True)
+    tu.add_argument("--timesteps", type=int, help="per trial (default: the config's)")
+    tu.add_argument("--config", help="the YAML to start from (default: the shipped one)")
+    tu.add_argument("--eval-episodes", type=int, default=5)
+    tu.add_argument("--seed", type=int, default=0, help="training seed and sampler seed")
+    tu.add_argument("--runs-dir", default="runs")
+    tu.add_argument("--ray", metavar="ADDRESS", help="'auto' or a cluster address")
+    tu.set_defaults(func=_cmd_tune)
 
     lb = sub.add_parser("leaderboard", help="every entry on every task, held-out seeds")
     lb.add_argument("--out", default="results")
@@ -262,9 +376,39 @@ def build_parser() -> argparse.ArgumentParser:
     lb.add_argument("--agent", action="append", help="also rank this checkpoint (repeatable)")
     lb.add_argument("--tasks", nargs="+", help="only these env ids (5v5 is --no-soccer)")
     lb.add_argument("--no-soccer", action="store_true", help="skip the 5v5 round robin")
-    lb.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    lb.add_argument("--matches", type=int, help="5v5 matches per pairing and side")
+    lb.add_argument("--fresh", action="store_true",
+                    help="discard the results store (OUT/leaderboard_units.jsonl); by default a "
+                    "rerun resumes from it")
     lb.add_argument("--no-progress", action="store_true")
+    _add_executor_flags(lb)
     lb.set_defaults(func=_cmd_leaderboard)
+
+    sw = sub.add_parser("sweep", help="every entry of a task across the values of an env "
+                        "parameter: metric-vs-parameter PNGs with intervals")
+    sw.add_argument("env_id")
+    sw.add_argument("--param", action="append", required=True,
+                    help="name=v1,v2,... e.g. latency_frames=0,2,4,7,9 (repeatable); soccer: "
+                    "latency_frames, variation_scale, mu_std, vision_noise; MAV: wind, "
+                    "sensor_noise, estimator")
+    sw.add_argument("--episodes", type=int, help="per entry and value (default: the task's)")
+    sw.add_argument("--only", nargs="+", help="only these entries")
+    sw.add_argument("--agent", action="append", help="also sweep this checkpoint (repeatable)")
+    sw.add_argument("--out", default="results/sweep")
+    sw.add_argument("--fresh", action="store_true", help="discard OUT/sweep_units.jsonl")
+    sw.add_argument("--no-progress", action="store_true")
+    _add_executor_flags(sw)
+    sw.set_defaults(func=_cmd_sweep)
+
+    cv = sub.add_parser("coverage", help="rerun the 5v5 round robin on other match seeds: how "
+                        "often the first run's intervals cover the second's estimates")
+    cv.add_argument("--out", default="results")
+    cv.add_argument("--matches", type=int, help="per pairing and side (default: the "
+                    "leaderboard's)")
+    cv.add_argument("--agent", action="append", help="also play this team checkpoint")
+    cv.add_argument("--no-progress", action="store_true")
+    _add_executor_flags(cv)
+    cv.set_defaults(func=_cmd_coverage)
 
     rp = sub.add_parser("reproduce", help="redraw the chapters' figures (PNG) and tables")
     rp.add_argument("name", nargs="?", default="all", help="a reproduction name, or all")
