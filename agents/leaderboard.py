@@ -36,6 +36,7 @@ import numpy as np
 from mavsoccer.agents.dispatch import EpisodeJob, play_jobs
 from mavsoccer.agents.evaluate import HELD_OUT_SEED_BASE
 from mavsoccer.agents.executor import Executor, make_executor
+from mavsoccer.agents.paired import paired_markdown, paired_rows, plot_paired
 from mavsoccer.agents.results_store import ResultsStore
 from mavsoccer.agents.stats import Interval, bootstrap_interval, iqm, mean
 
@@ -184,6 +185,8 @@ def task_markdown(task: TaskSpec, rows: list[dict[str, Any]], episodes: int) -> 
     for row in rows:
         cells = [_interval_text(row["metrics"][m.name]) for m in task.metrics]
         label = row["entry"]
+        if row.get("origin") and row["origin"] != "hand-built":
+            label += f" *({row['origin']}{': ' + row['built_on'] if row.get('built_on') else ''})*"
         if len(row.get("training_seeds", [])) > 1:
             label += f" ({len(row['training_seeds'])} seeds)"
         if row.get("error"):
@@ -291,6 +294,7 @@ def run_leaderboard(out_dir: Path, checkpoints: Sequence[Entry] = (), tasks: Seq
             "interval": "95 % percentile bootstrap, 2000 resamples, stratified by training "
                         "seed"}, "executor": executor.describe(), "tasks": {}, "notes": notes}
         sections = []
+        paired_by_task: dict[str, list[dict[str, Any]]] = {}
         for task in chosen:
             picked = [k for k, env_id in enumerate(task_of) if env_id == task.env_id]
             if not picked:
@@ -301,10 +305,18 @@ def run_leaderboard(out_dir: Path, checkpoints: Sequence[Entry] = (), tasks: Seq
             report["tasks"][task.env_id] = {"episodes": n, "rows": rows,
                                             "raw": {r["entry"]: r["episodes"]
                                                     for r in task_results}}
+            raw = report["tasks"][task.env_id]["raw"]
+            paired_by_task[task.env_id] = paired = paired_rows(task, rows, raw)
+            report["tasks"][task.env_id]["paired"] = paired
             sections.append(task_markdown(task, rows, n))
+            if paired:
+                sections.append(paired_markdown(task, paired))
             figure = out_dir / f"leaderboard_{task.env_id.split('/')[-1]}.png"
             plot_task(task, rows, figure)
             sections.append(f"![{task.env_id}]({figure.name})\n")
+        paired_png = plot_paired(chosen, paired_by_task, out_dir / "leaderboard_paired.png")
+        if paired_png is not None:
+            sections.append(f"![paired comparisons]({paired_png.name})\n")
         if soccer:
             from mavsoccer.agents.round_robin import run_round_robin
 
