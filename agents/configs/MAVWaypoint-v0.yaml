@@ -4,7 +4,9 @@
 # Budgets fit a 2-core machine. vec_env: batched flies the n_envs aircraft as arrays in one
 # compiled loop (mavsoccer.envs.mav.vector_env); the same missions as "dummy" for the same seed.
 ppo:
-  # 500k steps (19 min) completed 5 of 20 held-out missions; 1.2M (49 min) completes all 20.
+  # 500k steps (19 min) completed 5 of 20 held-out missions; 1.2M (49 min on single envs)
+  # completes all 20. On the batched env 1.2M took 22.5 min on a machine shared by other jobs,
+  # and also completes all 20 (agents/zoo/ppo-MAVWaypoint).
   n_timesteps: !!float 1.2e6
   n_envs: 4
   vec_env: batched

@@ -25,4 +25,4 @@ ppo:
     - 64
     - 64
   selfplay: {}
-  vec_env: dummy
+  vec_env: batched
