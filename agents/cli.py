@@ -151,7 +151,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         seeds = parse_seeds(args.seeds)
         out = train_seeds(args.env_id, args.algo, seeds, runs_dir=args.runs_dir,
                           timesteps=args.timesteps, config_path=args.config,
-                          ray_address=args.ray)
+                          ray_address=args.ray, protocol_path=args.protocol)
         for seed, run_dir in out["runs"].items():
             print(f"seed {seed}: {run_dir}")
         for seed, error in out["errors"].items():
@@ -173,7 +173,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     out = tune_hyperparams(args.env_id, args.algo, args.trials, timesteps=args.timesteps,
                            config_path=args.config, runs_dir=args.runs_dir,
                            ray_address=args.ray, eval_episodes=args.eval_episodes,
-                           seed=args.seed)
+                           seed=args.seed, protocol_path=args.protocol)
     print(f"best of {out['trials']} trials: {out['metric']} score {out['score']:.4g} with "
           f"{out['best_config']} -> {out['path']}")
     return 0
@@ -356,12 +356,16 @@ def build_parser() -> argparse.ArgumentParser:
     tr.set_defaults(func=_cmd_train)
 
     tu = sub.add_parser("tune", help="search hyper-parameters with Ray Tune and Optuna, "
-                        "scored on validation seeds; writes <Env>.tuned.yaml beside the YAML")
+                        "scored on validation seeds; writes <algo>.<Env>.tuned.yml beside "
+                        "the zoo file")
     tu.add_argument("env_id")
     tu.add_argument("--algo", required=True, choices=["ppo", "sac", "td3", "recurrent_ppo"])
     tu.add_argument("--trials", type=int, required=True)
     tu.add_argument("--timesteps", type=int, help="per trial (default: the config's)")
-    tu.add_argument("--config", help="the YAML to start from (default: the shipped one)")
+    tu.add_argument("--config", help="the RL Zoo3 file to start from (default: the shipped "
+                    "agents/configs/<algo>.yml)")
+    tu.add_argument("--protocol", help="our validation keys instead of "
+                    "agents/configs/protocol.yml")
     tu.add_argument("--eval-episodes", type=int, default=5)
     tu.add_argument("--seed", type=int, default=0, help="training seed and sampler seed")
     tu.add_argument("--runs-dir", default="runs")

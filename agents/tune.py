@@ -9,7 +9,8 @@
   with Optuna's TPE sampler (``ray.tune.search.optuna.OptunaSearch``) over the algorithm's main
   knobs; every trial trains with the sampled values and is scored on the validation seeds (never
   the leaderboard's held-out ones) by the task's primary leaderboard metric; the best entry is
-  written beside the YAML as ``<Env>.tuned.yaml``, in the same layout.
+  written beside the zoo file as ``<algo>.<Env>.tuned.yml``: an RL Zoo3 file with that one
+  entry, which ``mavsoccer train --config`` and ``rl_zoo3.train --conf-file`` both read.
 
 Ray and Optuna are imported inside the functions (``pip install "mavsoccer[ray]"``).
 """
@@ -19,7 +20,7 @@ from __future__ import annotations
 import json
 import re
 import tempfile
-from dataclasses import asdict, replace
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +28,8 @@ import numpy as np
 import yaml
 
 from mavsoccer.agents.evaluate import VALIDATION_SEED_BASE, resolve_env_id
-from mavsoccer.agents.train import config_path_for, load_train_config
+from mavsoccer.agents.recipe import zoo_config_path
+from mavsoccer.agents.train import load_train_config
 
 __all__ = ["parse_seeds", "plot_seed_curves", "search_space", "train_seeds", "tune_hyperparams"]
 
@@ -108,20 +110,24 @@ def plot_seed_curves(algo_dir: Path, seeds: list[int], title: str) -> Path | Non
 
 def train_seeds(env_id: str, algo: str, seeds: list[int], runs_dir: Path | str = "runs",
                 timesteps: int | None = None, config_path: Path | str | None = None,
-                ray_address: str | None = None, cpus_per_trial: int = 1) -> dict[str, Any]:
-    """One Ray Tune trial per seed; returns ``{"runs": {seed: run_dir}, "curves": png}``."""
+                ray_address: str | None = None, cpus_per_trial: int = 1,
+                protocol_path: Path | str | None = None) -> dict[str, Any]:
+    """One Ray Tune trial per seed; returns ``{"runs": {seed: run_dir}, "curves": png}``
+    (``protocol_path``: our validation keys instead of ``protocol.yml``)."""
     from ray import tune
 
     env_id = resolve_env_id(env_id)
-    load_train_config(env_id, algo, config_path)  # a bad config fails here, not in every trial
+    load_train_config(env_id, algo, config_path, protocol_path)  # fails here, not per trial
     runs_dir = Path(runs_dir).resolve()
     config_file = None if config_path is None else str(Path(config_path).resolve())
+    protocol_file = None if protocol_path is None else str(Path(protocol_path).resolve())
 
     def trial(params: dict[str, Any]) -> None:
         from mavsoccer.agents.train import train
 
         result = train(env_id, algo, config_path=config_file, timesteps=timesteps,
-                       seed=int(params["seed"]), runs_dir=runs_dir, progress=False)
+                       seed=int(params["seed"]), runs_dir=runs_dir, progress=False,
+                       protocol_path=protocol_file)
         tune.report({"timesteps": result.timesteps, "wall_time_s": result.wall_time_s,
                      "run_dir": str(result.run_dir)})
 
@@ -192,8 +198,10 @@ def _score(env_id: str, env_kwargs: dict[str, Any], checkpoint: Path, episodes: 
 def tune_hyperparams(env_id: str, algo: str, trials: int, timesteps: int | None = None,
                      config_path: Path | str | None = None, runs_dir: Path | str = "runs",
                      ray_address: str | None = None, eval_episodes: int = 5,
-                     seed: int = 0, out_path: Path | str | None = None) -> dict[str, Any]:
-    """Search ``trials`` configurations; writes and returns the best (``<Env>.tuned.yaml``)."""
+                     seed: int = 0, out_path: Path | str | None = None,
+                     protocol_path: Path | str | None = None) -> dict[str, Any]:
+    """Search ``trials`` configurations; writes and returns the best (``<algo>.<Env>.tuned.yml``).
+    """
     import optuna
     from ray import tune
     from ray.tune.search.optuna import OptunaSearch
@@ -204,22 +212,22 @@ def tune_hyperparams(env_id: str, algo: str, trials: int, timesteps: int | None 
                          "self-play recipe")
     if trials < 1:
         raise ValueError(f"--trials must be >= 1, got {trials}")
-    source = Path(config_path) if config_path is not None else config_path_for(env_id)
-    base = load_train_config(env_id, algo, source)
+    source = Path(config_path) if config_path is not None else zoo_config_path(algo)
+    base = load_train_config(env_id, algo, source, protocol_path)
+    protocol_file = None if protocol_path is None else str(Path(protocol_path).resolve())
     if timesteps is not None:
         base = replace(base, n_timesteps=int(timesteps))
     runs_dir = Path(runs_dir).resolve()
-    entry = {k: v for k, v in asdict(base).items() if k not in ("env_id", "algo")}
 
     def trial(params: dict[str, Any]) -> None:
         from mavsoccer.agents.train import train
 
-        sampled = {**entry, "hyperparams": {**entry["hyperparams"], **params}}
+        sampled = replace(base, hyperparams={**base.hyperparams, **params})
         trial_dir = Path(tempfile.mkdtemp(prefix="mavsoccer-tune-"))
-        config_file = trial_dir / "config.yaml"
-        config_file.write_text(yaml.safe_dump({algo: sampled}))
+        config_file = trial_dir / source.name
+        config_file.write_text(yaml.safe_dump({env_id: sampled.zoo_entry()}))
         result = train(env_id, algo, config_path=config_file, seed=seed,
-                       runs_dir=trial_dir / "runs", progress=False)
+                       runs_dir=trial_dir / "runs", progress=False, protocol_path=protocol_file)
         score, metric = _score(env_id, base.env_kwargs, result.checkpoint, eval_episodes)
         tune.report({"score": score, "metric": metric})
 
@@ -242,15 +250,15 @@ def tune_hyperparams(env_id: str, algo: str, trials: int, timesteps: int | None 
         errors = [str(r.error) for r in grid if r.error is not None]
         raise ValueError(f"no trial finished: {errors[:1]}")
     best = max(finished, key=lambda r: r.metrics["score"])
-    tuned = {**entry, "hyperparams": {**entry["hyperparams"], **_plain(best.config)}}
+    tuned = replace(base, hyperparams={**base.hyperparams, **_plain(best.config)})
     out = Path(out_path) if out_path is not None else source.with_name(
-        f"{source.stem}.tuned.yaml")
+        f"{source.stem}.{env_id.split('/')[-1]}.tuned.yml")
     header = (f"# {algo} on {env_id}: best of {len(finished)} Ray Tune trials (Optuna TPE, "
               f"seed {seed}), {base.n_timesteps} timesteps each, scored by "
               f"{best.metrics['metric']} on {eval_episodes} validation episodes from seed "
               f"{TUNE_SEED_BASE}: score {best.metrics['score']:.4g} (higher is better).\n")
-    out.write_text(header + yaml.safe_dump({algo: tuned}))
-    load_train_config(env_id, algo, out)  # what we wrote is a config `train` accepts
+    out.write_text(header + yaml.safe_dump({env_id: tuned.zoo_entry()}, sort_keys=False))
+    load_train_config(env_id, algo, out, protocol_path)  # a config `train` accepts
     return {"best_config": _plain(best.config), "score": best.metrics["score"],
             "metric": best.metrics["metric"], "trials": len(finished), "path": out,
             "all": [{"config": _plain(r.config), "score": r.metrics["score"]}

@@ -92,7 +92,7 @@ def _team_vec_env():
     def make_team_env(side):
         return make_env("mavsoccer/OmniSoccer5v5-v0", team=side, match_seconds=0.5)
 
-    return TeamVecEnv(make_team_env, n_games=1, opponent_sampler=lambda rng: "random", seed=5)
+    return TeamVecEnv(make_team_env, n_games=1, opponent_sampler=lambda rng, game: "random", seed=5)
 
 
 def test_a_5v5_team_vec_env_in_an_actor_matches_the_local_one(local_ray):

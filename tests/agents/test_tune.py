@@ -12,9 +12,11 @@ from mavsoccer.agents.train import load_train_config  # noqa: E402
 from mavsoccer.agents.tune import parse_seeds, train_seeds, tune_hyperparams  # noqa: E402
 
 GOTO = "mavsoccer/OmniGoTo-v0"
-TINY = {"ppo": {"n_timesteps": 64, "n_envs": 1, "eval_freq": 32, "eval_episodes": 1,
-                "hyperparams": {"n_steps": 32, "batch_size": 32, "n_epochs": 1},
-                "policy_kwargs": {"net_arch": [8]}, "env_kwargs": {"time_limit_s": 0.5}}}
+# An RL Zoo3 entry (ppo.yml layout) and our protocol keys for it.
+TINY = {GOTO: {"policy": "MlpPolicy", "n_timesteps": 64, "n_envs": 1, "n_steps": 32,
+               "batch_size": 32, "n_epochs": 1, "policy_kwargs": "dict(net_arch=[8])",
+               "env_kwargs": {"time_limit_s": 0.5}}}
+PROTOCOL = {"ppo": {GOTO: {"eval_freq": 32, "eval_episodes": 1}}}
 
 
 @pytest.fixture(scope="module")
@@ -26,9 +28,10 @@ def local_ray():
 
 @pytest.fixture
 def tiny_config(tmp_path):
-    path = tmp_path / "configs" / "OmniGoTo-v0.yaml"
+    path = tmp_path / "configs" / "ppo.yml"
     path.parent.mkdir()
     path.write_text(yaml.safe_dump(TINY))
+    (path.parent / "protocol.yml").write_text(yaml.safe_dump(PROTOCOL))
     return path
 
 
@@ -43,7 +46,8 @@ def test_parse_seeds_reads_ranges_and_lists_and_refuses_the_rest():
 @pytest.mark.slow
 def test_train_seeds_runs_one_trial_per_seed_into_the_runs_layout(tmp_path, tiny_config,
                                                                  local_ray):
-    out = train_seeds(GOTO, "ppo", [0, 1], runs_dir=tmp_path / "runs", config_path=tiny_config)
+    out = train_seeds(GOTO, "ppo", [0, 1], runs_dir=tmp_path / "runs", config_path=tiny_config,
+                      protocol_path=tiny_config.with_name("protocol.yml"))
     assert out["errors"] == {}
     algo_dir = tmp_path / "runs" / "OmniGoTo-v0" / "ppo"
     assert sorted(out["runs"]) == [0, 1]
@@ -56,11 +60,12 @@ def test_train_seeds_runs_one_trial_per_seed_into_the_runs_layout(tmp_path, tiny
 
 @pytest.mark.slow
 def test_tune_writes_the_best_config_beside_the_yaml(tmp_path, tiny_config, local_ray):
+    protocol = tiny_config.with_name("protocol.yml")
     out = tune_hyperparams(GOTO, "ppo", trials=2, config_path=tiny_config,
-                           runs_dir=tmp_path / "runs", eval_episodes=1)
+                           runs_dir=tmp_path / "runs", eval_episodes=1, protocol_path=protocol)
     assert out["trials"] == 2 and out["metric"] == "final_error_m"
-    assert out["path"] == tiny_config.with_name("OmniGoTo-v0.tuned.yaml")
+    assert out["path"] == tiny_config.with_name("ppo.OmniGoTo-v0.tuned.yml")
     assert out["score"] == max(t["score"] for t in out["all"])
-    tuned = load_train_config(GOTO, "ppo", out["path"])
+    tuned = load_train_config(GOTO, "ppo", out["path"], protocol)
     assert tuned.hyperparams["learning_rate"] == out["best_config"]["learning_rate"]
     assert tuned.hyperparams["n_steps"] == 32  # the knobs not searched are kept
