@@ -11,10 +11,27 @@ the ``som`` agent calibrates its map on that robot (``baselines.som.calibrate_dr
 directions, k 10 deg, two runs each) and both agents drive 20 held-out directions (18 k + 5
 deg: none is a calibration direction) at the calibration's 0.75 m/s from rest for the
 episode's 3 s. Drift is the env's ``drift_deg`` (mean absolute angle between the commanded
-direction and the true motion per frame); the signed curves use the same
-frames (truth, for analysis only). Ablations separate the map from the heading filter the
-``som`` agent uses: the naive agent with the same filter, the map with the raw camera heading,
-and the map open loop (start heading).
+direction and the true motion per frame, the start included); the signed curves use the same
+frames (truth, for analysis only). A second row uses the chapter's own measurement, the env's
+``circle_drift_deg`` (where the robot crosses a 1 m circle around its start, Sect. 2.2,
+Fig. 5). Ablations separate the map from the heading filter the ``som`` agent uses: the naive
+agent with the same filter, the map with the raw camera heading, and the map open loop (start
+heading).
+
+Why the reduction stays below the chapter's 5x (measured on these robots, directions and seeds,
+naive / som mean drift): the firmware ramp (``RobotConfig.max_acceleration`` 4 m/s^2) is above
+the robot's traction limit, so every start slips and the heading jumps during the ramp; the
+filtered heading catches up about 10 frames later, and a static map over phi cannot cancel
+that. Over the steady part alone (frames after ``baselines.som``'s settling time) the map cuts
+``drift_deg`` 3.7x, and the chord from there to the end 4.7x; the chapter's 1 m circle, which
+includes the start, 1.7x. With the ramp at 3.5 / 3 / 2 m/s^2 (a world change, every agent
+alike) ``drift_deg`` falls 3.3x / 4.0x / 4.8x and the 1 m circle 2.1x / 3.1x / 5.1x, but a
+gentler ramp changes every start and stop: at 3 m/s^2, on one of three go-to seeds the naive
+go-to controller overshot 1.5 cm under the chapter's latency and 8.6 cm without it (the
+stopping problem of Fig. 13 gone), the MLP go-to agent's mean overshoot was 0.11 m against
+the naive 0.18 m (not cut to a third), and robot 2's stage-2 drift at 0.5 m/s varied by only
+0.2 deg (std) over phi (tests/baselines/test_naive_drive_goto.py, test_latency_agents.py,
+tests/envs/soccer/test_world_drift.py fail), so the ramp stays at 4 m/s^2.
 """
 
 from __future__ import annotations
@@ -70,12 +87,13 @@ def drive_episode(env: Any, agent: Any, direction: float, speed: float, seed: in
 
 
 def _drift_curve(env: Any, agent: Any, directions: np.ndarray, speed: float,
-                 robot_index: int) -> tuple[np.ndarray, np.ndarray]:
+                 robot_index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     out = [drive_episode(env, agent, float(phi), speed,
                          EPISODE_SEED_BASE + 1000 * robot_index + k)
            for k, phi in enumerate(directions)]
     return (np.array([m["drift_deg"] for m in out]),
-            np.array([m["signed_drift_deg"] for m in out]))
+            np.array([m["signed_drift_deg"] for m in out]),
+            np.array([m["circle_drift_deg"] for m in out]))
 
 
 def run(out_dir: Path, quick: bool = False) -> Reproduction:
@@ -106,6 +124,7 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
 
     drift = {v: [] for v in variants}  # per robot: (D,) mean |drift|
     signed = {v: [] for v in variants}
+    circle = {v: [] for v in variants}  # per robot: (D,) the chapter's 1 m-circle drift
     max_by_nodes = {"full": [], "residual": []}  # per robot: (len(node_counts),)
     calibration_s, calibration_runs, steady = [], 0, []
     for r, robot_seed in enumerate(robots):
@@ -132,9 +151,10 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
                 "som_open_loop": SOMDriveAgent(env, calibration=calibration, heading="start"),
             }
             for name in variants:
-                d, s = _drift_curve(env, agents[name], directions, TEST_SPEED, r)
+                d, s, c = _drift_curve(env, agents[name], directions, TEST_SPEED, r)
                 drift[name].append(d)
                 signed[name].append(s)
+                circle[name].append(c)
             sweep_agent = agents["som"]
             robot = env.unwrapped.config.robot
             for labels, series in max_by_nodes.items():
@@ -197,12 +217,18 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     plt.close(fig)
 
     ratio = mean["naive"] / mean["som"] if mean["som"] > 0 else float("inf")
+    circle_mean = {v: np.mean(circle[v]) for v in ("naive", "som")}
+    circle_ratio = (circle_mean["naive"] / circle_mean["som"] if circle_mean["som"] > 0
+                    else float("inf"))
     steady_arr = np.array(steady)
     where = (f"{len(robots)} held-out robots x {len(directions)} held-out directions, "
              f"{TEST_SPEED} m/s")
     rows = [
         Row("drift reduction, 32 nodes (mean drift_deg naive / som)", f"{ratio:.1f}x",
             "5x (Fig. 11 vs Fig. 6)", where),
+        Row("drift reduction, 32 nodes, the chapter's 1 m circle (circle_drift_deg)",
+            f"{circle_ratio:.1f}x ({circle_mean['naive']:.2f} / {circle_mean['som']:.2f} deg)",
+            "5x (Fig. 11 vs Fig. 6; Fig. 5's measurement)", where),
         Row("mean drift_deg, naive (camera heading)", f"{mean['naive']:.2f} deg", "", where),
         Row("mean drift_deg, som (32 nodes, filtered heading)", f"{mean['som']:.2f} deg", "",
             where),

@@ -22,6 +22,11 @@ from mavsoccer.envs.soccer.vision import wrap_angle
 __all__ = ["OmniDriveEnv"]
 
 HEADING_WEIGHT = 0.25  # per rad of heading error, per episode (ours)
+# The chapter's drift measurement: the robot starts at the centre of a circle of 1 m radius and
+# its drift is the angle between the commanded direction and where it crosses the circle
+# (Pruter et al. 2007, Sect. 2.2, Fig. 5: "the robot moves 1 m"). Slow runs whose commanded
+# 3 s cover less than 2 m use half the commanded run instead, so that every run crosses it.
+CIRCLE_RADIUS_M = 1.0
 
 
 class OmniDriveEnv(SingleRobotEnv):
@@ -66,10 +71,12 @@ class OmniDriveEnv(SingleRobotEnv):
 
     Metrics (``episode_metrics()``): ``drift_deg``, the mean absolute angle between the commanded
     direction and the true motion over the frames in which the robot moved at least a quarter of
-    the commanded step (180 if it never did); ``final_drift_deg`` (direction of the whole
-    displacement); ``heading_change_deg`` (the chapter's orientation error, signed);
-    ``speed_ratio`` (mean true speed over the moving frames / commanded speed);
-    ``distance_m``.
+    the commanded step (180 if it never did), start included; ``circle_drift_deg``, the
+    chapter's measurement (Sect. 2.2, Fig. 5): the angle between the commanded direction and
+    the point where the robot first got 1 m from its start (half the commanded run if that
+    is shorter), start included (180 if it never did); ``final_drift_deg`` (direction of the
+    whole displacement); ``heading_change_deg`` (the chapter's orientation error, signed);
+    ``speed_ratio`` (mean true speed over the moving frames / commanded speed); ``distance_m``.
     """
 
     task_dim = 7
@@ -133,6 +140,10 @@ class OmniDriveEnv(SingleRobotEnv):
         self._prev_xy = world.robot_poses[0, 0:2].copy()
         self._errors: list[float] = []
         self._speeds: list[float] = []
+        self._circle_error = math.pi
+        run = self._speed * self.max_steps * self.frame_dt
+        self._circle_radius = min(CIRCLE_RADIUS_M, 0.5 * run)
+        self._circle_crossed = False
 
     def _task_features(self, report) -> np.ndarray:
         feats = self._target_features
@@ -151,6 +162,12 @@ class OmniDriveEnv(SingleRobotEnv):
         if moved >= 0.25 * step:
             self._errors.append(abs(math.atan2(lateral, along)))
             self._speeds.append(moved / self.frame_dt)
+        if not self._circle_crossed:
+            r = xy - self._start_pose[0:2]
+            if math.hypot(r[0], r[1]) >= self._circle_radius:
+                self._circle_crossed = True
+                self._circle_error = abs(math.atan2(r[1] * self._u[0] - r[0] * self._u[1],
+                                                    r[0] * self._u[0] + r[1] * self._u[1]))
         n = self.max_steps
         # The along-track term is capped at the commanded step and the speed error weighs as much
         # as the progress, so driving faster than commanded never pays.
@@ -179,6 +196,7 @@ class OmniDriveEnv(SingleRobotEnv):
         heading_change = float(wrap_angle(np.array(world.robot_poses[0, 2] - self._start_pose[2])))
         return {
             "drift_deg": math.degrees(float(np.mean(self._errors))) if self._errors else 180.0,
+            "circle_drift_deg": math.degrees(self._circle_error),
             "final_drift_deg": math.degrees(final),
             "heading_change_deg": math.degrees(heading_change),
             "speed_ratio": float(np.mean(self._speeds)) / self._speed if self._speeds else 0.0,

@@ -69,3 +69,34 @@ def test_the_soccer_drift_reproduction_writes_its_figure_and_rows(tmp_path):
     assert any("Fig. 6" in row.paper for row in rep.rows)
     for row in rep.rows:  # the Markdown table has no stray column separators
         assert "|" not in row.quantity + row.ours + row.paper + row.note
+
+
+@pytest.mark.parametrize("speed, offset_deg", [(0.3, 10.0), (0.5, -8.0)])
+def test_circle_drift_reads_a_commanded_direction_error(speed, offset_deg):
+    """OmniDrive's ``circle_drift_deg`` (the chapter's Fig. 5 measurement, where the run
+    crosses a circle around its start): an ideal robot driven open loop off the commanded
+    direction by a known angle, gently enough not to slip, reads that angle; a slow run whose
+    3 s cover less than 2 m still crosses its (smaller) circle."""
+    import math
+
+    import gymnasium as gym
+
+    import mavsoccer.envs  # noqa: F401
+
+    env = gym.make("mavsoccer/OmniDrive-v0", variation="none", latency="ideal",
+                   vision="ideal")
+    try:
+        phi = 0.3
+        env.reset(seed=1, options={"direction": phi, "speed": speed})
+        aim = phi + math.radians(offset_deg)
+        max_speed = env.unwrapped.config.robot.max_speed
+        action = np.array([math.cos(aim), math.sin(aim), 0.0], dtype=np.float32) * (
+            speed / max_speed)
+        while True:
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                break
+        metrics = env.unwrapped.episode_metrics()
+    finally:
+        env.close()
+    assert abs(metrics["circle_drift_deg"] - abs(offset_deg)) < 1.0, metrics
