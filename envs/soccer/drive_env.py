@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from mavsoccer.envs.soccer.single_robot import SingleRobotEnv
-from mavsoccer.envs.soccer.vision import wrap_angle
+from mavsoccer.envs.soccer.vision import wrap_angle, wrap_scalar
 
 __all__ = ["OmniDriveEnv"]
 
@@ -107,6 +107,7 @@ class OmniDriveEnv(SingleRobotEnv):
         start = np.clip(start, -self.field_limits(0.3), self.field_limits(0.3))
         poses[0] = (start[0], start[1], heading)
         self._u = u
+        self._ux, self._uy = float(u[0]), float(u[1])
         self._speed = speed
         self.target = {
             "direction": float(wrap_angle(np.array(direction))),
@@ -130,7 +131,7 @@ class OmniDriveEnv(SingleRobotEnv):
     def _task_started(self) -> None:
         world = self.game.world
         self._start_pose = world.robot_poses[0].copy()
-        self._prev_xy = world.robot_poses[0, 0:2].copy()
+        self._prev_x, self._prev_y, self._start_heading = world.robot_poses[0].tolist()
         self._errors: list[float] = []
         self._speeds: list[float] = []
 
@@ -141,21 +142,22 @@ class OmniDriveEnv(SingleRobotEnv):
         return feats
 
     def _task_step(self) -> tuple[float, bool]:
-        xy = self.game.world.robot_poses[0, 0:2]
-        d = xy - self._prev_xy
-        self._prev_xy = xy.copy()
+        # Python floats: the same IEEE operations as on numpy scalars, without their overhead.
+        x, y, heading = self.game.world.robot_poses[0].tolist()
+        dx, dy = x - self._prev_x, y - self._prev_y
+        self._prev_x, self._prev_y = x, y
         step = self._speed * self.frame_dt
-        along = float(d[0] * self._u[0] + d[1] * self._u[1])
-        lateral = float(d[1] * self._u[0] - d[0] * self._u[1])
-        moved = math.hypot(d[0], d[1])
+        ux, uy = self._ux, self._uy
+        along = dx * ux + dy * uy
+        lateral = dy * ux - dx * uy
+        moved = math.hypot(dx, dy)
         if moved >= 0.25 * step:
             self._errors.append(abs(math.atan2(lateral, along)))
             self._speeds.append(moved / self.frame_dt)
         n = self.max_steps
         # The along-track term is capped at the commanded step and the speed error weighs as much
         # as the progress, so driving faster than commanded never pays.
-        heading_error = abs(float(wrap_angle(np.array(
-            self.game.world.robot_poses[0, 2] - self._start_pose[2]))))
+        heading_error = abs(wrap_scalar(heading - self._start_heading))
         reward = (
             (min(along, step) - abs(lateral)) / (step * n)
             - abs(moved / self.frame_dt - self._speed) / (self._speed * n)

@@ -329,9 +329,11 @@ class SoccerGame:
         ``count``, the rows in use. The rows from ``count`` on are empty: a zero command that
         never acts (``time_to_act_s`` inf), so a reader that integrates every row until it
         acts gets the same answer. New arrays on every call (the dicts hold views of them)."""
-        rows, wait, count = self.commands.waiting(self.in_flight_rows)
+        rows, wait, count = self.commands.waiting(self.in_flight_rows, robot)
         if robot is not None:
-            rows, wait, count = rows[robot, None], wait[robot, None], count[robot, None]
+            return {"body_velocity": rows[0, :, _BODY], "kick_speed": rows[0, :, _KICK],
+                    "dribble": rows[0, :, _DRIBBLE] > 0.0, "time_to_act_s": wait[0],
+                    "count": count[0]}
         # Iterating an array gives its rows as views: one pass for all robots.
         flights = [
             {
@@ -346,7 +348,7 @@ class SoccerGame:
                 strict=True,
             )
         ]
-        return flights if robot is None else flights[0]
+        return flights
 
     def close(self) -> None:
         if not self._closed:

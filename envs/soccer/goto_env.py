@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from mavsoccer.envs.soccer.single_robot import SingleRobotEnv
-from mavsoccer.envs.soccer.vision import wrap_angle
+from mavsoccer.envs.soccer.vision import wrap_scalar
 
 __all__ = ["OmniGoToEnv"]
 
@@ -118,6 +118,7 @@ class OmniGoToEnv(SingleRobotEnv):
             raise ValueError("start and target poses must be finite")
         poses[0] = start
         self._goal = target
+        self._goal_floats = tuple(target.tolist())
         self.target = {
             "pose": target.copy(),
             "position": target[0:2].copy(),
@@ -130,9 +131,10 @@ class OmniGoToEnv(SingleRobotEnv):
         )
 
     def _errors(self) -> tuple[float, float]:
-        pose = self.game.world.robot_poses[0]
-        dist = math.hypot(pose[0] - self._goal[0], pose[1] - self._goal[1])
-        heading = abs(float(wrap_angle(np.array(pose[2] - self._goal[2]))))
+        x, y, h = self.game.world.robot_poses[0].tolist()
+        gx, gy, gh = self._goal_floats
+        dist = math.hypot(x - gx, y - gy)
+        heading = abs(wrap_scalar(h - gh))
         return dist, heading
 
     def _task_started(self) -> None:

@@ -247,12 +247,15 @@ class CommandLine:
         order = self._oldest_first[self.frame % self.capacity]
         return self._buf[order[self.capacity - frames :]]
 
-    def waiting(self, rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def waiting(
+        self, rows: int, robot: int | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The commands sent but not acting at the start of the current frame, per robot,
         oldest first, in ``rows`` fixed rows (at least ``max_in_flight``; fixed shapes batch).
 
         Returns ``(commands (n, rows, width), wait_s (n, rows), count (n,))``, new arrays; the
         rows from ``count[i]`` on are empty: zero commands that never act (``wait_s`` inf).
+        With ``robot``, only that robot's (a leading axis of 1 instead of n).
         """
         if not self.max_in_flight <= rows <= self.capacity:
             raise ValueError(
@@ -264,9 +267,11 @@ class CommandLine:
         # keeps its order), so the waiting commands are the newest ones: a robot's last
         # ``count`` of these rows.
         newest = self._oldest_first[self.frame % cap][cap - rows :]
-        eff = self._eff[newest]  # (rows, n)
+        # Only the robots asked for are gathered (a single-robot task asks for one of n).
+        robots = slice(None) if robot is None else slice(robot, robot + 1)
+        eff = self._eff[newest, robots]  # (rows, n)
         count = _add_reduce(eff > start, 0, np.intp)
-        commands = self._buf[newest].transpose(1, 0, 2)  # (n, rows, width), a new array
+        commands = self._buf[newest, robots].transpose(1, 0, 2)  # (n, rows, width), a new array
         wait = (eff.T - start) * self.physics_dt
         if rows == 0 or count.min() == rows:  # every row in use: the usual case
             return commands, wait, count

@@ -96,6 +96,11 @@ def wrap_angle(angle: np.ndarray) -> np.ndarray:
     return (angle + np.pi) % (2.0 * np.pi) - np.pi
 
 
+def wrap_scalar(angle: float) -> float:
+    """``wrap_angle`` of one float (Python's % and numpy's remainder round alike)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
 _all = np.logical_and.reduce
 
 # Columns of a camera state row: pose, velocity, age. Row i < n is robot i, row n the ball
