@@ -17,8 +17,9 @@ to one core.
 Keys: ``soccer5v5_steps_per_s`` and ``soccer5v5_sim_seconds_per_s`` (ours, median block),
 ``rsoccer5v5_sim_seconds_per_s`` (the peer, median block), ``soccer5v5_ratio_to_rsoccer`` (paired
 median); ``omnidrive_steps_per_s``, ``omnigoto_steps_per_s``, ``omninavigate_steps_per_s``,
-``omnisoccer5v5_gym_steps_per_s`` and ``single_robot_steps_per_s`` (the slower of OmniDrive and
-OmniGoTo); with an old checkout, ``*_old_steps_per_s`` and ``*_speedup`` (paired medians) and
+``omnisoccer5v5_gym_steps_per_s``, ``parallel5v5_steps_per_s`` (the PettingZoo game again, in
+the blocks paired with the old code's) and ``single_robot_steps_per_s`` (the slower of OmniDrive
+and OmniGoTo); with an old checkout, ``*_old_steps_per_s`` and ``*_speedup`` (paired medians) and
 ``single_robot_speedup`` (the smaller of OmniDrive's and OmniGoTo's).
 
 The old code: a checkout of it, e.g. ``git worktree add /tmp/mavsoccer-0b16a48 0b16a48``, named
@@ -130,7 +131,8 @@ def run(quick: bool = False) -> dict[str, float | str]:
         old_path = _old_path()
         old = Worker(old_path) if old_path is not None else None
         try:
-            names = {**SINGLE, "omnisoccer5v5_gym": "mavsoccer/OmniSoccer5v5-v0"}
+            names = {**SINGLE, "omnisoccer5v5_gym": "mavsoccer/OmniSoccer5v5-v0",
+                     "parallel5v5": "parallel"}
             for key, env_id in names.items():
                 rates, old_rates = [], []
                 for _ in range(blocks):
