@@ -20,7 +20,10 @@ median); ``omnidrive_steps_per_s``, ``omnigoto_steps_per_s``, ``omninavigate_ste
 ``omnisoccer5v5_gym_steps_per_s``, ``parallel5v5_steps_per_s`` (the PettingZoo game again, in
 the blocks paired with the old code's) and ``single_robot_steps_per_s`` (the slower of OmniDrive
 and OmniGoTo); with an old checkout, ``*_old_steps_per_s`` and ``*_speedup`` (paired medians) and
-``single_robot_speedup`` (the smaller of OmniDrive's and OmniGoTo's).
+``single_robot_speedup`` (the smaller of OmniDrive's and OmniGoTo's); ``*_speedup_cpu``, the
+same pairs' ratio of steps per CPU second of the worker process (on a machine shared with other
+work the wall clock also counts the time the worker waits for the core; CPU time counts less
+of it).
 
 The old code: a checkout of it, e.g. ``git worktree add /tmp/mavsoccer-0b16a48 0b16a48``, named
 by ``MAVSOCCER_BENCH_OLD_TREE`` (default that path); skipped, with a note, when absent. The peer:
@@ -44,7 +47,7 @@ import numpy as np
 BENCH_DIR = Path(__file__).resolve().parent
 WORKER = BENCH_DIR / "soccer_worker.py"
 OLD_TREE = Path(os.environ.get("MAVSOCCER_BENCH_OLD_TREE", "/tmp/mavsoccer-0b16a48"))
-OLD_COMMIT = "0b16a48"
+OLD_COMMIT = os.environ.get("MAVSOCCER_BENCH_OLD_COMMIT", "0b16a48")  # its label only
 PEER_PYTHON = Path(os.environ.get("MAVSOCCER_PEER_PYTHON",
                                   Path.home() / ".cache/mavsoccer-peers/bin/python"))
 PEER_RATES = Path(os.environ.get("MAVSOCCER_PEER_RATES", "/work/shared/peers/peer_rates.py"))
@@ -64,6 +67,7 @@ class Worker:
             [sys.executable, str(WORKER)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL, text=True, env=env, cwd=tempfile.gettempdir())
         self.first_call: dict[str, float] = {}
+        self.cpu: float = float("nan")  # the last block's steps per CPU second
 
     def rate(self, name: str, steps: int) -> float:
         self.process.stdin.write(f"{name} {steps}\n")
@@ -74,6 +78,7 @@ class Worker:
         reply = json.loads(line)
         if "first_call_s" in reply:
             self.first_call[name] = reply["first_call_s"]
+        self.cpu = float(reply["cpu"])
         return float(reply["wall"])
 
     def close(self) -> None:
@@ -134,16 +139,20 @@ def run(quick: bool = False) -> dict[str, float | str]:
             names = {**SINGLE, "omnisoccer5v5_gym": "mavsoccer/OmniSoccer5v5-v0",
                      "parallel5v5": "parallel"}
             for key, env_id in names.items():
-                rates, old_rates = [], []
+                rates, old_rates, cpu, old_cpu = [], [], [], []
                 for _ in range(blocks):
                     rates.append(new.rate(env_id, steps))
+                    cpu.append(new.cpu)
                     if old is not None:
                         old_rates.append(old.rate(env_id, steps))
+                        old_cpu.append(old.cpu)
                 results[f"{key}_steps_per_s"] = float(np.median(rates))
                 if old is not None:
                     results[f"{key}_old_steps_per_s"] = float(np.median(old_rates))
                     results[f"{key}_speedup"] = float(np.median(np.array(rates)
                                                                 / np.array(old_rates)))
+                    results[f"{key}_speedup_cpu"] = float(np.median(np.array(cpu)
+                                                                    / np.array(old_cpu)))
         finally:
             if old is not None:
                 old.close()
