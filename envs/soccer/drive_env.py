@@ -166,11 +166,10 @@ class OmniDriveEnv(SingleRobotEnv):
             self._errors.append(abs(math.atan2(lateral, along)))
             self._speeds.append(moved / self.frame_dt)
         if not self._circle_crossed:
-            r = xy - self._start_pose[0:2]
-            if math.hypot(r[0], r[1]) >= self._circle_radius:
+            rx, ry = x - float(self._start_pose[0]), y - float(self._start_pose[1])
+            if math.hypot(rx, ry) >= self._circle_radius:
                 self._circle_crossed = True
-                self._circle_error = abs(math.atan2(r[1] * self._u[0] - r[0] * self._u[1],
-                                                    r[0] * self._u[0] + r[1] * self._u[1]))
+                self._circle_error = abs(math.atan2(ry * ux - rx * uy, rx * ux + ry * uy))
         n = self.max_steps
         # The along-track term is capped at the commanded step and the speed error weighs as much
         # as the progress, so driving faster than commanded never pays.
