@@ -32,6 +32,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from mavsoccer.envs import MAV_WAYPOINT
+
 __all__ = [
     "HYBRIDS",
     "ResidualAgent",
@@ -81,7 +83,7 @@ _SHAPING: dict[str, Callable[[Any, dict[str, Any]], float]] = {
     "mav_cross_track": mav_cross_track_shaping,
 }
 
-MAV = "mavsoccer/MAVWaypoint-v0"
+MAV = MAV_WAYPOINT
 
 HYBRIDS: dict[str, ResidualSpec] = {
     spec.name: spec

@@ -39,15 +39,13 @@ from mavsoccer.agents.executor import Executor, make_executor
 from mavsoccer.agents.paired import paired_markdown, paired_rows, plot_paired
 from mavsoccer.agents.results_store import ResultsStore
 from mavsoccer.agents.stats import Interval, bootstrap_interval, iqm, mean
+from mavsoccer.envs import MAV_WAYPOINT, OMNI_DRIVE, OMNI_GOTO, OMNI_NAVIGATE, OMNI_SOCCER_5V5
 
 __all__ = ["Entry", "MetricSpec", "TASKS", "TaskSpec", "gather_rows", "run_leaderboard",
            "task_jobs"]
 
-MAV = "mavsoccer/MAVWaypoint-v0"
-DRIVE = "mavsoccer/OmniDrive-v0"
-GOTO = "mavsoccer/OmniGoTo-v0"
-NAVIGATE = "mavsoccer/OmniNavigate-v0"
-SOCCER = "mavsoccer/OmniSoccer5v5-v0"
+MAV, DRIVE, GOTO, NAVIGATE, SOCCER = (MAV_WAYPOINT, OMNI_DRIVE, OMNI_GOTO, OMNI_NAVIGATE,
+                                      OMNI_SOCCER_5V5)
 
 
 @dataclass(frozen=True)

@@ -29,12 +29,13 @@ from mavsoccer.agents.ratings import MatchResult, elo_ratings, openskill_ratings
 from mavsoccer.agents.stats import bootstrap_interval
 from mavsoccer.baselines import AsOpponent
 from mavsoccer.baselines.rollout import play_episode
+from mavsoccer.envs import OMNI_SOCCER_5V5, PARALLEL_ENV_ID
 
 __all__ = ["REPLICATION_SEED_BASE", "RoundRobinConfig", "TeamEntry", "coverage_check",
            "match_env", "match_unit", "play_match", "play_round_robin", "round_robin_jobs",
            "run_round_robin"]
 
-SOCCER = "mavsoccer/OmniSoccer5v5-v0"
+SOCCER = OMNI_SOCCER_5V5
 
 
 @dataclass(frozen=True)
@@ -197,7 +198,7 @@ def team_entries(checkpoints: Sequence[Any] = ()) -> list[TeamEntry]:
 
     teams = [TeamEntry(name, "baseline", name) for name in agents_for_env(SOCCER)]
     teams += [TeamEntry(e.name, "checkpoint", e.source, getattr(e, "training_seed", None))
-              for e in checkpoints if e.env_id in (SOCCER, "mavsoccer/Soccer5v5-v0")]
+              for e in checkpoints if e.env_id in (SOCCER, PARALLEL_ENV_ID)]
     return teams
 
 

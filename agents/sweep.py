@@ -37,10 +37,11 @@ from mavsoccer.agents.leaderboard import (
     task_jobs,
 )
 from mavsoccer.agents.results_store import ResultsStore
+from mavsoccer.envs import OMNI_DRIVE, OMNI_GOTO, OMNI_NAVIGATE
 
 __all__ = ["SWEEP_PARAMS", "SweepParam", "parse_param", "run_sweep"]
 
-SOCCER_TASKS = ("mavsoccer/OmniDrive-v0", "mavsoccer/OmniGoTo-v0", "mavsoccer/OmniNavigate-v0")
+SOCCER_TASKS = (OMNI_DRIVE, OMNI_GOTO, OMNI_NAVIGATE)
 
 
 def _latency(frames: int) -> dict[str, Any]:

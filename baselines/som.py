@@ -246,23 +246,45 @@ def drive_and_measure(env: Any, body_command: np.ndarray, direction_body: float,
     fresh_age = unwrapped.config.latency.vision_frames
     heading = float(getattr(unwrapped, "heading", 0.0))
     options = {"direction": heading + direction_body, "speed": speed, "heading": heading}
-    action = _to_action(body_command, robot)
-    _, info = env.reset(seed=seed, options=options)
-    after = _steady_after_s(env, speed)
+    from mavsoccer.baselines.rollout import play_episode
+
     times, poses = [], []
-    while True:
-        _, _, terminated, truncated, info = env.step(action)
+    after = math.inf
+
+    def collect(info: dict[str, Any]) -> None:
         vision = info["vision"]
         if vision["age_frames"] <= fresh_age and vision["capture_time_s"] >= after:
             times.append(vision["capture_time_s"])
             poses.append(np.array(vision["pose"], dtype=float))
-        if terminated or truncated:
-            break
+
+    def on_step(t: int, observation: Any, info: dict[str, Any]) -> None:
+        nonlocal after
+        if t == 0:  # the reset's info: the run has not moved yet
+            after = _steady_after_s(env, speed)
+        else:
+            collect(info)
+
+    episode = play_episode(env, HoldAction(_to_action(body_command, robot)), seed,
+                           options=options, on_step=on_step)
+    collect(episode.final_info)
     if len(times) < 10:
         raise ValueError(
             f"calibration run too short: {len(times)} camera captures after the robot reached "
             f"speed ({after:.2f} s); use runs of a few seconds (make_calibration_env)")
     return fit_body_velocity(np.array(times), np.array(poses))
+
+
+class HoldAction:
+    """An agent that holds one action for the whole episode (an open-loop run)."""
+
+    def __init__(self, action: np.ndarray) -> None:
+        self.action = action
+
+    def reset(self, seed: int | None = None) -> None:
+        pass
+
+    def act(self, observation: Any, info: dict[str, Any]) -> np.ndarray:
+        return self.action
 
 
 def _to_action(body_command: np.ndarray, robot: Any) -> np.ndarray:

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from mavsoccer.agents.reproduce import Reproduction, Row
+from mavsoccer.envs import OMNI_GOTO
 
 __all__ = ["HIDDEN_UNITS", "PREDICTION_STEPS", "run"]
 
@@ -100,7 +101,7 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     goto_episodes = 4 if quick else 20
     n_train, n_test = (300, 150) if quick else (800, 400)
 
-    env = gym.make("mavsoccer/OmniGoTo-v0")
+    env = gym.make(OMNI_GOTO)
     try:
         u = env.unwrapped
         horizon = default_horizon(u)

@@ -26,10 +26,11 @@ import numpy as np
 from mavsoccer.agents.evaluate import HELD_OUT_SEED_BASE, make_env
 from mavsoccer.agents.reproduce import Reproduction, Row
 from mavsoccer.agents.stats import bootstrap_interval
+from mavsoccer.envs import OMNI_NAVIGATE
 
 __all__ = ["AGENTS", "play_recorded", "run"]
 
-ENV_ID = "mavsoccer/OmniNavigate-v0"
+ENV_ID = OMNI_NAVIGATE
 AGENTS = ("straight_navigate", "potential_navigate", "ga_navigate")
 COLOURS = {"straight_navigate": "tab:orange", "potential_navigate": "tab:green",
            "ga_navigate": "tab:blue"}

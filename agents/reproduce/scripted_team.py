@@ -25,10 +25,11 @@ from mavsoccer.agents.evaluate import HELD_OUT_SEED_BASE, make_env
 from mavsoccer.agents.reproduce import Reproduction, Row
 from mavsoccer.agents.reproduce.navigate import play_recorded
 from mavsoccer.agents.stats import bootstrap_interval
+from mavsoccer.envs import OMNI_SOCCER_5V5
 
 __all__ = ["OPPONENTS", "play_match", "run"]
 
-ENV_ID = "mavsoccer/OmniSoccer5v5-v0"
+ENV_ID = OMNI_SOCCER_5V5
 OPPONENTS = ("idle", "random")
 SIDES = ("blue", "yellow")
 

@@ -44,6 +44,8 @@ from typing import Any
 import numpy as np
 
 from mavsoccer.agents.reproduce import Reproduction, Row
+from mavsoccer.baselines.rollout import play_episode
+from mavsoccer.envs import OMNI_DRIVE
 
 __all__ = ["HELD_OUT_ROBOTS", "TEST_DIRECTIONS_DEG", "drive_episode", "run"]
 
@@ -65,23 +67,23 @@ def drive_episode(env: Any, agent: Any, direction: float, speed: float, seed: in
                   ) -> dict[str, float]:
     """One OmniDrive episode at a set direction and speed: the env's metrics plus the signed mean
     drift (deg) over the frames the metric uses (truth, for analysis only)."""
-    _, info = env.reset(seed=seed, options={"direction": direction, "speed": speed})
-    agent.reset(seed)
     u = np.array([math.cos(direction), math.sin(direction)])
     step = speed * env.unwrapped.frame_dt
-    previous = np.array(info["truth"]["pose"][:2], dtype=float)
+    previous = np.zeros(2)
     signed = []
-    observation = None
-    while True:
-        observation, _, terminated, truncated, info = env.step(agent.act(observation, info))
+
+    def track(info: dict[str, Any], first: bool = False) -> None:
+        nonlocal previous
         xy = np.array(info["truth"]["pose"][:2], dtype=float)
         d = xy - previous
         previous = xy
-        if math.hypot(d[0], d[1]) >= 0.25 * step:
+        if not first and math.hypot(d[0], d[1]) >= 0.25 * step:
             signed.append(math.atan2(u[0] * d[1] - u[1] * d[0], u @ d))
-        if terminated or truncated:
-            break
-    metrics = env.unwrapped.episode_metrics()
+
+    episode = play_episode(env, agent, seed, options={"direction": direction, "speed": speed},
+                           on_step=lambda t, observation, info: track(info, first=t == 0))
+    track(episode.final_info)
+    metrics = dict(episode.metrics)
     metrics["signed_drift_deg"] = math.degrees(float(np.mean(signed))) if signed else 180.0
     return metrics
 
@@ -128,7 +130,7 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     max_by_nodes = {"full": [], "residual": []}  # per robot: (len(node_counts),)
     calibration_s, calibration_runs, steady = [], 0, []
     for r, robot_seed in enumerate(robots):
-        env = gym.make("mavsoccer/OmniDrive-v0", robot_seed=robot_seed)
+        env = gym.make(OMNI_DRIVE, robot_seed=robot_seed)
         try:
             copy = make_calibration_env(env)
             start = time.perf_counter()

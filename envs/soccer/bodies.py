@@ -27,7 +27,7 @@ import numpy as np
 import pybullet as p
 
 from mavsoccer.envs.soccer.drive import RobotConfig
-from mavsoccer.envs.soccer.field import FieldGeometry, wall_boxes
+from mavsoccer.envs.soccer.field import BALL_RADIUS, FieldGeometry, wall_boxes
 
 __all__ = [
     "BallConfig",
@@ -54,7 +54,7 @@ class BallConfig:
 
     # SSL rules (RoboCup-SSL/ssl-rules): an orange golf ball, 46 g, 43 mm across.
     mass: float = 0.046
-    radius: float = 0.0215
+    radius: float = BALL_RADIUS
     # grSim's two-phase ball model (RoboCup-SSL/grSim): a ball that is not rolling
     # (just kicked) slides at -14 m/s^2 until its speed falls to 0.7 of the kick speed (5/7 is
     # where a solid sphere starts to roll), then rolls at -0.7 m/s^2.

@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from mavsoccer.envs.soccer.field import BALL_RADIUS
+
 __all__ = ["FieldRenderer", "HumanWindow"]
 
 GRASS = np.array([34, 120, 50], dtype=np.uint8)
@@ -85,8 +87,8 @@ class FieldRenderer:
         self.robot_radius_px = robot_radius * self.ppm
         self._robot_disk = _disk_offsets(self.robot_radius_px)
         self._report_ring = _ring_offsets(self.robot_radius_px)
-        self._ball_disk = _disk_offsets(max(0.0215 * self.ppm * 1.4, 2.5))
-        self._ball_ring = _ring_offsets(max(0.0215 * self.ppm * 1.4, 2.5) + 1.5, 1.0)
+        self._ball_disk = _disk_offsets(max(BALL_RADIUS * self.ppm * 1.4, 2.5))
+        self._ball_ring = _ring_offsets(max(BALL_RADIUS * self.ppm * 1.4, 2.5) + 1.5, 1.0)
         self._background = self._paint_background()
 
     # -------------------------------------------------------------- geometry
