@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from mavsoccer.envs.soccer.clock import FRAME_HZ, PHYSICS_HZ
 from mavsoccer.envs.soccer.drive import RobotConfig, VariationConfig, wheel_jacobian
 from mavsoccer.envs.soccer.field import FieldGeometry, field_preset
 from mavsoccer.envs.soccer.latency import CommandLine, LatencyConfig, latency_profile
@@ -50,11 +51,6 @@ from mavsoccer.envs.soccer.world_commands import step_requests
 __all__ = ["ACTION_DIM", "FRAME_HZ", "PHYSICS_HZ", "GameConfig", "SoccerGame", "make_game_config"]
 
 ACTION_DIM = 5
-# Pruter et al. (2007) Sect. 3.2: 30 camera frames/s, one agent step per frame.
-FRAME_HZ = 30
-# Physics steps per second, 4 per frame: a rate the traction model is tested stable at
-# (``tests/envs/soccer/test_world_physics.py`` runs 120 and 240 Hz).
-PHYSICS_HZ = 120
 # A row on the command line: the normalised action (5), then what it means in SI, computed once
 # when it is sent: body velocity (3, robot frame, norm clipped), wheel set-points (3, rad/s),
 # kick speed (m/s) and dribble (> 0: on).

@@ -47,6 +47,7 @@ from mavsoccer.envs.soccer.bodies import (
     configure_engine,
     token_visual,
 )
+from mavsoccer.envs.soccer.clock import FRAME_HZ, PHYSICS_HZ
 from mavsoccer.envs.soccer.drive import (
     RobotConfig,
     RobotVariation,
@@ -87,7 +88,7 @@ class SoccerWorld(WorldTruth):
 
     def __init__(self, field: FieldGeometry, robot: RobotConfig = DEFAULT_ROBOT,
                  variation: VariationConfig = DEFAULT_VARIATION, n_per_team: int | None = None,
-                 physics_hz: int = 120, frame_hz: int = 30,
+                 physics_hz: int = PHYSICS_HZ, frame_hz: int = FRAME_HZ,
                  ball: BallConfig = DEFAULT_BALL) -> None:
         if not isinstance(field, FieldGeometry):
             raise TypeError(f"field must be a FieldGeometry, got {type(field).__name__}")
