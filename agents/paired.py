@@ -10,8 +10,9 @@ seeds contributes one difference per (training seed, held-out seed), resampled w
 training seed. Where a metric counts only some episodes (a mission time given completion),
 only the seeds where both entries qualify are paired.
 
-"Best hand-built" is the hand-built entry with the best estimate of the task's primary metric
-(``random`` is hand-built too but never the best).
+"Best hand-built" is the hand-built entry with the best estimate of the task's primary metric,
+ties broken by the task's next metrics in order (on OmniNavigate every planner reaches the goal,
+so collisions decide); ``random`` is hand-built too but never the best.
 """
 
 from __future__ import annotations
@@ -41,7 +42,18 @@ def paired_rows(task: Any, rows: list[dict[str, Any]],
                   and np.isfinite(r["metrics"][primary.name]["estimate"])]
     if not hand_built:
         return []
-    best = hand_built[0]  # rows are ranked by the primary metric
+
+    def rank(row: dict[str, Any]) -> tuple[float, ...]:
+        # The primary metric first; ties (every planner reaches the goal) go to the next metric.
+        key = []
+        for metric in task.metrics:
+            value = row["metrics"][metric.name]["estimate"]
+            value = value if np.isfinite(value) else (-np.inf if metric.higher_is_better
+                                                      else np.inf)
+            key.append(-value if metric.higher_is_better else value)
+        return tuple(key)
+
+    best = min(hand_built, key=rank)
     out = []
     for row in rows:
         if row.get("origin") not in LEARNED_ORIGINS or "error" in row:

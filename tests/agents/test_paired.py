@@ -69,3 +69,16 @@ def test_training_seeds_each_pair_with_the_same_held_out_seed(tmp_path):
     assert d["n"] == 24 and abs(d["estimate"] - 1.5) < 1e-9 and d["verdict"] == "worse"
     png = plot_paired([TASK], {TASK.env_id: [row]}, tmp_path / "paired.png")
     assert png.is_file() and png.stat().st_size > 1000
+
+
+def test_a_tie_on_the_primary_metric_goes_to_the_next_metric():
+    values = np.linspace(1, 5, 10)
+    raw = {"first": _episodes(values + 1.0), "better": _episodes(values),
+           "learned": _episodes(values + 0.5)}
+    task = TaskSpec("mavsoccer/Example-v0", (MetricSpec("completed", True),
+                                             MetricSpec("error_m", False, "mean")),
+                    episodes=10, full_episodes=10)
+    origins = {"first": "hand-built", "better": "hand-built", "learned": "learned"}
+    rows = summarise_task(task, _results(raw, origins))
+    (row,) = paired_rows(task, rows, raw)
+    assert row["versus"] == "better"
