@@ -69,10 +69,17 @@ class TaskSpec:
     episodes: int  # default budget
     full_episodes: int  # --full
     env_kwargs: dict[str, Any] = field(default_factory=dict)
+    # The metric the paired comparison plots (the one a method of the chapter set out to
+    # improve); the primary (ranking) metric when empty.
+    headline: str = ""
 
     @property
     def primary(self) -> MetricSpec:
         return self.metrics[0]
+
+    @property
+    def headline_metric(self) -> MetricSpec:
+        return next((m for m in self.metrics if m.name == self.headline), self.primary)
 
 
 TASKS: dict[str, TaskSpec] = {
@@ -81,17 +88,17 @@ TASKS: dict[str, TaskSpec] = {
         MetricSpec("cross_track_m", False, "iqm"), MetricSpec("roll_rms_deg", False, "iqm"),
         MetricSpec("pitch_rms_deg", False, "iqm"), MetricSpec("course_rms_deg", False, "iqm"),
         MetricSpec("position_rms_m", False, "iqm"),
-    ), episodes=20, full_episodes=50),
+    ), episodes=20, full_episodes=50, headline="cross_track_m"),
     DRIVE: TaskSpec(DRIVE, (MetricSpec("drift_deg", False, "iqm"),), episodes=50,
                     full_episodes=100),
     GOTO: TaskSpec(GOTO, (
         MetricSpec("final_error_m", False, "iqm"), MetricSpec("overshoot_m", False, "iqm"),
         MetricSpec("settle_time_s", False, "iqm"),
-    ), episodes=50, full_episodes=100),
+    ), episodes=50, full_episodes=100, headline="settle_time_s"),
     NAVIGATE: TaskSpec(NAVIGATE, (
         MetricSpec("success", True), MetricSpec("collisions", False),
         MetricSpec("time_s", False, "iqm", given="success"),
-    ), episodes=50, full_episodes=100),
+    ), episodes=50, full_episodes=100, headline="collisions"),
 }
 
 

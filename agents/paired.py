@@ -103,7 +103,7 @@ def paired_markdown(task: Any, paired: list[dict[str, Any]]) -> str:
 
 def plot_paired(tasks: list[Any], paired_by_task: dict[str, list[dict[str, Any]]],
                 out: Path) -> Path | None:
-    """One panel per task: the primary metric's paired difference of every learned/hybrid
+    """One panel per task: the headline metric's paired difference of every learned/hybrid
     entry, with its interval and the zero line (the best hand-built entry)."""
     shown = [t for t in tasks if paired_by_task.get(t.env_id)]
     if not shown:
@@ -118,7 +118,8 @@ def plot_paired(tasks: list[Any], paired_by_task: dict[str, list[dict[str, Any]]
     colours = {"better": "tab:green", "worse": "tab:red", "level": "0.4"}
     for ax, task in zip(axes[0], shown, strict=True):
         rows = paired_by_task[task.env_id]
-        name = task.primary.name
+        metric = getattr(task, "headline_metric", task.primary)
+        name = metric.name
         y = np.arange(len(rows))
         for k, row in enumerate(rows):
             d = row["metrics"][name]
@@ -131,7 +132,7 @@ def plot_paired(tasks: list[Any], paired_by_task: dict[str, list[dict[str, Any]]
         ax.set_yticks(y)
         ax.set_yticklabels([r["entry"] for r in rows], fontsize=8)
         ax.invert_yaxis()
-        better = "right" if task.primary.higher_is_better else "left"
+        better = "right" if metric.higher_is_better else "left"
         ax.set_title(f"{task.env_id.split('/')[-1]}: Δ {name}\nvs {rows[0]['versus']} "
                      f"(better to the {better})", fontsize=9)
         ax.grid(axis="x", alpha=0.3)
