@@ -9,7 +9,7 @@ import pytest
 import mavsoccer.envs  # noqa: F401  (registers the ids)
 from mavsoccer.agents.checkpoints import read_checkpoint_meta
 from mavsoccer.agents.leaderboard import TASKS
-from mavsoccer.agents.policy_agent import PolicyAgent
+from mavsoccer.agents.policy_agent import checkpoint_agent
 from mavsoccer.agents.zoo import install_run, zoo_entries
 
 # What the SB3 issue asks the zoo to hold (agents/configs/<algo>.yml has their budgets).
@@ -68,7 +68,7 @@ def test_an_entry_plays_the_task_the_leaderboard_scores(name):
         assert entry.env_kwargs == dict(task.env_kwargs)
         env = gym.make(entry.env_id, **entry.env_kwargs)
     try:
-        agent = PolicyAgent(env, entry.checkpoint)
+        agent = checkpoint_agent(env, entry.checkpoint)  # as the leaderboard plays it
         obs, info = env.reset(seed=3)
         agent.reset(seed=3)
         for _ in range(5):
