@@ -8,9 +8,8 @@ limit). This module plays episodes and collects those dicts; it knows nothing ta
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor
-from typing import Any, TypeVar
+from collections.abc import Callable, Iterable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -24,7 +23,6 @@ __all__ = [
     "VALIDATION_SEED_BASE",
     "evaluate_agent",
     "make_env",
-    "map_jobs",
     "play_episode",
     "resolve_env_id",
     "summarise",
@@ -105,29 +103,3 @@ def evaluate_agent(
         "episodes": results,
         "summary": summarise(results),
     }
-
-
-_Job = TypeVar("_Job")
-_Result = TypeVar("_Result")
-
-
-def map_jobs(function: Callable[[_Job], _Result], jobs: Sequence[_Job], workers: int,
-             description: str, progress: bool = True) -> list[_Result]:
-    """``[function(job) for job in jobs]`` over ``workers`` processes, in order, with a bar.
-
-    ``function`` and the jobs must be picklable (module-level functions, frozen dataclasses).
-    """
-    from tqdm.auto import tqdm
-
-    results: list[_Result] = []
-    with tqdm(total=len(jobs), desc=description, unit="job", disable=not progress) as bar:
-        if workers > 1 and len(jobs) > 1:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                for result in pool.map(function, jobs):
-                    results.append(result)
-                    bar.update()
-        else:
-            for job in jobs:
-                results.append(function(job))
-                bar.update()
-    return results

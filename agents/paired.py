@@ -118,7 +118,7 @@ def plot_paired(tasks: list[Any], paired_by_task: dict[str, list[dict[str, Any]]
     colours = {"better": "tab:green", "worse": "tab:red", "level": "0.4"}
     for ax, task in zip(axes[0], shown, strict=True):
         rows = paired_by_task[task.env_id]
-        metric = getattr(task, "headline_metric", task.primary)
+        metric = task.headline_metric
         name = metric.name
         y = np.arange(len(rows))
         for k, row in enumerate(rows):

@@ -71,10 +71,24 @@ def _init_ray(address: str | None, num_cpus: int | None = None) -> bool:
     return True
 
 
-def _run_config(storage: Path, name: str) -> Any:
+def _fit(trainable: Any, cpus: int, param_space: dict[str, Any], storage: Path, name: str,
+         ray_address: str | None, tune_config: Any = None) -> Any:
+    """Run the Tune experiment ``name`` on Ray (``ray_address``, or a local Ray started and
+    stopped here) and return its result grid."""
     from ray import tune
 
-    return tune.RunConfig(name=name, storage_path=str(storage.resolve()), verbose=0)
+    started = _init_ray(ray_address)
+    try:
+        kwargs = {} if tune_config is None else {"tune_config": tune_config}
+        tuner = tune.Tuner(tune.with_resources(trainable, {"cpu": cpus}), param_space=param_space,
+                           run_config=tune.RunConfig(name=name, storage_path=str(storage.resolve()),
+                                                     verbose=0), **kwargs)
+        return tuner.fit()
+    finally:
+        if started:
+            import ray
+
+            ray.shutdown()
 
 
 def plot_seed_curves(algo_dir: Path, seeds: list[int], title: str) -> Path | None:
@@ -131,18 +145,8 @@ def train_seeds(env_id: str, algo: str, seeds: list[int], runs_dir: Path | str =
         tune.report({"timesteps": result.timesteps, "wall_time_s": result.wall_time_s,
                      "run_dir": str(result.run_dir)})
 
-    started = _init_ray(ray_address)
-    try:
-        tuner = tune.Tuner(tune.with_resources(trial, {"cpu": cpus_per_trial}),
-                           param_space={"seed": tune.grid_search(list(seeds))},
-                           run_config=_run_config(runs_dir / "_tune",
-                                                  f"seeds-{env_id.split('/')[-1]}-{algo}"))
-        grid = tuner.fit()
-    finally:
-        if started:
-            import ray
-
-            ray.shutdown()
+    grid = _fit(trial, cpus_per_trial, {"seed": tune.grid_search(list(seeds))}, runs_dir / "_tune",
+                f"seeds-{env_id.split('/')[-1]}-{algo}", ray_address)
     runs, errors = {}, {}
     for result in grid:
         seed = int(result.config["seed"])
@@ -233,18 +237,9 @@ def tune_hyperparams(env_id: str, algo: str, trials: int, timesteps: int | None 
 
     sampler = optuna.samplers.TPESampler(seed=seed)
     search = OptunaSearch(metric="score", mode="max", sampler=sampler)
-    started = _init_ray(ray_address)
-    try:
-        tuner = tune.Tuner(tune.with_resources(trial, {"cpu": 1}), param_space=search_space(algo),
-                           tune_config=tune.TuneConfig(search_alg=search, num_samples=trials),
-                           run_config=_run_config(runs_dir / "_tune",
-                                                  f"tune-{env_id.split('/')[-1]}-{algo}"))
-        grid = tuner.fit()
-    finally:
-        if started:
-            import ray
-
-            ray.shutdown()
+    grid = _fit(trial, 1, search_space(algo), runs_dir / "_tune",
+                f"tune-{env_id.split('/')[-1]}-{algo}", ray_address,
+                tune_config=tune.TuneConfig(search_alg=search, num_samples=trials))
     finished = [r for r in grid if r.error is None and "score" in (r.metrics or {})]
     if not finished:
         errors = [str(r.error) for r in grid if r.error is not None]
