@@ -32,10 +32,11 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from mavsoccer.envs import MAV_WAYPOINT
+from mavsoccer.envs import MAV_WAYPOINT, OMNI_DRIVE, OMNI_GOTO
 
 __all__ = [
     "HYBRIDS",
+    "GoToSettleShaping",
     "ResidualAgent",
     "ResidualCore",
     "ResidualSpec",
@@ -49,8 +50,9 @@ class ResidualSpec:
     """A hybrid: which baseline it corrects, by how much at most, and its training shaping.
 
     ``scale`` is the largest correction per action dimension, in the env's action units (a
-    residual of 1 moves the action by ``scale``). ``shaping`` names a function of the unwrapped
-    env and the step's info that returns a reward term added during training only.
+    residual of 1 moves the action by ``scale``). ``shaping`` names a reward term added during
+    training only (``_SHAPING``: a factory, called at every reset, of a function of the
+    unwrapped env and the step's info).
     """
 
     name: str
@@ -79,8 +81,31 @@ def mav_cross_track_shaping(env: Any, info: dict[str, Any]) -> float:
     return -segment_distance(truth["pn"], truth["pe"], path[active], path[active + 1]) / 100.0
 
 
-_SHAPING: dict[str, Callable[[Any, dict[str, Any]], float]] = {
-    "mav_cross_track": mav_cross_track_shaping,
+class GoToSettleShaping:
+    """OmniGoTo's settle time and overshoot as a reward (one episode; a new one per reset).
+
+    Per frame: minus ``time_weight`` while the robot is outside the target tolerance (the
+    leaderboard's ``settle_time_s`` is when it entered the tolerance for good), and minus
+    ``overshoot_weight`` per metre by which the episode's overshoot past the target grew (its
+    ``overshoot_m``). The env's own reward pays for closing the distance; with 240 frames and a
+    settle near 1.6 s the time term is worth about as much as the whole approach.
+    """
+
+    def __init__(self, time_weight: float = 1.0 / 60.0, overshoot_weight: float = 10.0) -> None:
+        self.time_weight = time_weight
+        self.overshoot_weight = overshoot_weight
+        self._overshoot = 0.0
+
+    def __call__(self, env: Any, info: dict[str, Any]) -> float:
+        overshoot = float(env._overshoot)
+        grew, self._overshoot = max(overshoot - self._overshoot, 0.0), overshoot
+        outside = env._inside == 0
+        return -self.time_weight * outside - self.overshoot_weight * grew
+
+
+_SHAPING: dict[str, Callable[[], Callable[[Any, dict[str, Any]], float]]] = {
+    "mav_cross_track": lambda: mav_cross_track_shaping,
+    "goto_settle": GoToSettleShaping,
 }
 
 MAV = MAV_WAYPOINT
@@ -93,6 +118,19 @@ HYBRIDS: dict[str, ResidualSpec] = {
         ResidualSpec("residual_guidance", MAV, "guidance", (1.0 / 3.0, 0.2, 0.3),
                      shaping="mav_cross_track", shaping_weight=1.0,
                      description="PPO residual on the guidance law's roll/pitch/airspeed"),
+        # The Kohonen map's open-loop wheel command, corrected by at most 0.15 m/s per body
+        # axis (a residual of 1 is 0.05 of the 3 m/s range) and 0.3 rad/s: room for a few
+        # degrees of drift at the task's speeds, the start's slip transient included, which a
+        # static map over the direction cannot cancel (agents/reproduce/som_drift.py). The env's
+        # reward already pays for motion along the commanded direction; no shaping.
+        ResidualSpec("residual_som", OMNI_DRIVE, "som", (0.05, 0.05, 0.05),
+                     description="PPO residual on the Kohonen map's slip-compensated command"),
+        # The odometry-predicted go-to controller (Pruter et al. 2007, Sect. 4.1), corrected by
+        # at most 0.6 m/s per body axis and 0.6 rad/s: enough to brake later or harder than its
+        # fixed 2.5 m/s^2 profile; shaped by settle time and overshoot (GoToSettleShaping).
+        ResidualSpec("residual_odometry", OMNI_GOTO, "odometry_goto", (0.2, 0.2, 0.1),
+                     shaping="goto_settle", shaping_weight=1.0,
+                     description="PPO residual on the odometry-predicted go-to controller"),
     )
 }
 
@@ -162,11 +200,13 @@ class ResidualWrapper(gym.Wrapper):
         self.core = ResidualCore(env, spec)
         self.observation_space = self.core.observation_space
         self.action_space = self.core.action_space
-        self._shaping = _SHAPING[spec.shaping] if (shaping and spec.shaping) else None
+        self._make_shaping = _SHAPING[spec.shaping] if (shaping and spec.shaping) else None
+        self._shaping = None
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
         self.core.reset(seed=seed)
+        self._shaping = self._make_shaping() if self._make_shaping is not None else None
         return self.core.observe(obs, info), info
 
     def step(self, action: np.ndarray):

@@ -23,3 +23,38 @@ mavsoccer/MAVWaypoint-v0:
   ent_coef: 0.0
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"
+
+# residual_som: a bounded correction (0.15 m/s, 0.3 rad/s) of the Kohonen map's command, on the
+# env's own reward. Every env calibrates the map on its robot at start (about 7 s each).
+mavsoccer/OmniDrive-v0:
+  n_timesteps: !!float 4e5
+  policy: MlpPolicy
+  n_envs: 4
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.9
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"
+
+# residual_odometry: a bounded correction (0.6 m/s, 0.6 rad/s) of the odometry go-to
+# controller, on the env's reward plus minus 1/60 per frame outside the tolerance and minus 10
+# per metre of overshoot (hybrids.GoToSettleShaping).
+mavsoccer/OmniGoTo-v0:
+  n_timesteps: !!float 5e5
+  policy: MlpPolicy
+  n_envs: 4
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"

@@ -77,3 +77,51 @@ def test_training_wrapper_sees_the_base_action_and_pays_minus_the_cross_track():
         distance = segment_distance(info["truth"]["pn"], info["truth"]["pe"], path[k],
                                     path[k + 1])
         assert reward == pytest.approx(plain - distance / 100.0, abs=1e-9)
+
+
+def _soccer_trace(env, agent, seed, steps=60):
+    obs, info = env.reset(seed=seed)
+    agent.reset(seed=seed)
+    trace = []
+    for _ in range(steps):
+        obs, reward, terminated, truncated, info = env.step(agent.act(obs, info))
+        trace.append(np.concatenate([info["truth"]["pose"], [reward]]))
+        if terminated or truncated:
+            break
+    return np.array(trace)
+
+
+@pytest.mark.parametrize("name", ["residual_som", "residual_odometry"])
+def test_zero_residual_drives_exactly_as_the_soccer_baseline(name):
+    spec = HYBRIDS[name]
+    env = gym.make(spec.env_id)
+    hybrid = ResidualAgent(env, name, lambda obs: np.zeros(3, np.float32))
+    with_hybrid = _soccer_trace(env, hybrid, seed=1_000_003)
+    alone = _soccer_trace(env, make_agent(spec.base, env), seed=1_000_003)
+    assert len(alone) > 10
+    np.testing.assert_array_equal(with_hybrid, alone)
+
+
+def test_goto_shaping_charges_time_outside_the_tolerance_and_new_overshoot():
+    goto = "mavsoccer/OmniGoTo-v0"
+    wrapped = ResidualWrapper(gym.make(goto), "residual_odometry")
+    plain = ResidualWrapper(gym.make(goto), "residual_odometry", shaping=False)
+    # The target 0.6 m straight ahead; a full forward correction carries the robot past it.
+    poses = {"start": (0.0, 0.0, 0.0), "target": (0.6, 0.0, 0.0)}
+    wrapped.reset(seed=4, options=poses)
+    plain.reset(seed=4, options=poses)
+    env = wrapped.unwrapped
+    overshoot_before = 0.0
+    full_speed_past = np.array([1.0, 0.0, 0.0], np.float32)
+    saw_overshoot = False
+    for _ in range(120):
+        _, reward, terminated, truncated, _ = wrapped.step(full_speed_past)
+        _, plain_reward, *_ = plain.step(full_speed_past)
+        grew = max(env._overshoot - overshoot_before, 0.0)
+        overshoot_before = env._overshoot
+        saw_overshoot |= grew > 0
+        outside = env._inside == 0
+        assert reward == pytest.approx(plain_reward - outside / 60.0 - 10.0 * grew, abs=1e-9)
+        if terminated or truncated:
+            break
+    assert saw_overshoot  # the run tested both terms
