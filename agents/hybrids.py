@@ -32,11 +32,12 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from mavsoccer.envs import MAV_WAYPOINT, OMNI_DRIVE, OMNI_GOTO
+from mavsoccer.envs import MAV_WAYPOINT, OMNI_DRIVE, OMNI_GOTO, OMNI_NAVIGATE
 
 __all__ = [
     "HYBRIDS",
     "GoToSettleShaping",
+    "NavigateCollisionShaping",
     "ResidualAgent",
     "ResidualCore",
     "ResidualSpec",
@@ -103,9 +104,28 @@ class GoToSettleShaping:
         return -self.time_weight * outside - self.overshoot_weight * grew
 
 
+class NavigateCollisionShaping:
+    """OmniNavigate's collisions as a reward: minus ``weight`` for every new contact.
+
+    The env already charges 0.1 a contact (``collision_penalty``); this makes a contact cost
+    about as much as the whole run's progress, so that dodging pays even at the price of a
+    detour. A new instance per episode.
+    """
+
+    def __init__(self, weight: float = 1.0) -> None:
+        self.weight = weight
+        self._count = 0
+
+    def __call__(self, env: Any, info: dict[str, Any]) -> float:
+        count = int(env._collisions)
+        new, self._count = count - self._count, count
+        return -self.weight * new
+
+
 _SHAPING: dict[str, Callable[[], Callable[[Any, dict[str, Any]], float]]] = {
     "mav_cross_track": lambda: mav_cross_track_shaping,
     "goto_settle": GoToSettleShaping,
+    "navigate_collisions": NavigateCollisionShaping,
 }
 
 MAV = MAV_WAYPOINT
@@ -131,6 +151,12 @@ HYBRIDS: dict[str, ResidualSpec] = {
         ResidualSpec("residual_odometry", OMNI_GOTO, "odometry_goto", (0.2, 0.2, 0.1),
                      shaping="goto_settle", shaping_weight=1.0,
                      description="PPO residual on the odometry-predicted go-to controller"),
+        # The GA planner's way-point follower (Pruter et al. 2007, Sect. 5), corrected by at
+        # most 0.6 m/s per body axis (a sidestep) and 0.3 rad/s; contacts cost 1 each in
+        # training (NavigateCollisionShaping), the planner already reaches every goal.
+        ResidualSpec("residual_ga", OMNI_NAVIGATE, "ga_navigate", (0.2, 0.2, 0.05),
+                     shaping="navigate_collisions", shaping_weight=1.0,
+                     description="PPO residual on the genetic-algorithm path planner"),
     )
 }
 

@@ -58,3 +58,20 @@ mavsoccer/OmniGoTo-v0:
   ent_coef: 0.0
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"
+
+# residual_ga: a bounded sidestep (0.6 m/s, 0.3 rad/s) on the GA planner's way-point follower,
+# on the env's reward plus minus 1 per new contact (hybrids.NavigateCollisionShaping).
+mavsoccer/OmniNavigate-v0:
+  n_timesteps: !!float 5e5
+  policy: MlpPolicy
+  n_envs: 4
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"

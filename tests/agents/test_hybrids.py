@@ -91,7 +91,7 @@ def _soccer_trace(env, agent, seed, steps=60):
     return np.array(trace)
 
 
-@pytest.mark.parametrize("name", ["residual_som", "residual_odometry"])
+@pytest.mark.parametrize("name", ["residual_som", "residual_odometry", "residual_ga"])
 def test_zero_residual_drives_exactly_as_the_soccer_baseline(name):
     spec = HYBRIDS[name]
     env = gym.make(spec.env_id)
@@ -125,3 +125,30 @@ def test_goto_shaping_charges_time_outside_the_tolerance_and_new_overshoot():
         if terminated or truncated:
             break
     assert saw_overshoot  # the run tested both terms
+
+
+def test_navigate_shaping_charges_every_new_contact_once():
+    from types import SimpleNamespace
+
+    from mavsoccer.agents.hybrids import NavigateCollisionShaping
+
+    shaping = NavigateCollisionShaping(weight=1.0)
+    counts = [0, 0, 1, 1, 3, 3]  # the env's running contact count after each step
+    terms = [shaping(SimpleNamespace(_collisions=c), {}) for c in counts]
+    assert terms == [0.0, 0.0, -1.0, 0.0, -2.0, 0.0]
+    # The wrapper adds exactly that term to the env's reward, on a crowded field.
+    nav = "mavsoccer/OmniNavigate-v0"
+    wrapped = ResidualWrapper(gym.make(nav), "residual_ga")
+    plain = ResidualWrapper(gym.make(nav), "residual_ga", shaping=False)
+    wrapped.reset(seed=2)
+    plain.reset(seed=2)
+    env = wrapped.unwrapped
+    before = 0
+    sidestep = np.array([0.0, 1.0, 0.0], np.float32)
+    for _ in range(150):
+        _, reward, terminated, truncated, _ = wrapped.step(sidestep)
+        _, plain_reward, *_ = plain.step(sidestep)
+        new, before = env._collisions - before, env._collisions
+        assert reward == pytest.approx(plain_reward - new, abs=1e-9)
+        if terminated or truncated:
+            break
