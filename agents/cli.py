@@ -167,6 +167,25 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_imitate(args: argparse.Namespace) -> int:
+    from mavsoccer.agents import inputs
+    from mavsoccer.agents.imitation import ImitationConfig, train_imitation
+
+    inputs.check_seed(args.seed, "--seed")
+    for name in ("demo_matches", "dagger_matches", "epochs"):
+        inputs.check_count(getattr(args, name), "--" + name.replace("_", "-"))
+    inputs.check_count(args.dagger_rounds, "--dagger-rounds", minimum=0)
+    out = Path(args.out or f"runs/OmniSoccer5v5-v0/imitation/{args.seed}/model.zip")
+    inputs.check_output_dir(out.parent, "--out")
+    config = ImitationConfig(demo_matches=args.demo_matches, dagger_rounds=args.dagger_rounds,
+                             dagger_matches=args.dagger_matches, epochs=args.epochs,
+                             seed=args.seed)
+    path, history = train_imitation(config, out, progress=not args.no_progress)
+    print(f"imitation: {history[-1]['rows']} labelled robot frames in "
+          f"{history[-1]['wall_time_s']:.0f} s -> {path}")
+    return 0
+
+
 def _cmd_tune(args: argparse.Namespace) -> int:
     from mavsoccer.agents.tune import tune_hyperparams
 
@@ -355,6 +374,20 @@ def build_parser() -> argparse.ArgumentParser:
                     "address (default: a local Ray)")
     tr.set_defaults(func=_cmd_train)
 
+    defaults = _imitation_defaults()
+    im = sub.add_parser("imitate", help="a 5v5 team policy learnt from scripted_team: behaviour "
+                        "cloning, then DAgger rounds (agents/imitation.py); an SB3 PPO checkpoint "
+                        "the leaderboard plays")
+    im.add_argument("--seed", type=int, default=0)
+    im.add_argument("--out", help="the checkpoint zip (default "
+                    "runs/OmniSoccer5v5-v0/imitation/<seed>/model.zip)")
+    im.add_argument("--demo-matches", type=int, default=defaults.demo_matches)
+    im.add_argument("--dagger-rounds", type=int, default=defaults.dagger_rounds)
+    im.add_argument("--dagger-matches", type=int, default=defaults.dagger_matches)
+    im.add_argument("--epochs", type=int, default=defaults.epochs)
+    im.add_argument("--no-progress", action="store_true")
+    im.set_defaults(func=_cmd_imitate)
+
     tu = sub.add_parser("tune", help="search hyper-parameters with Ray Tune and Optuna, "
                         "scored on validation seeds; writes <algo>.<Env>.tuned.yml beside "
                         "the zoo file")
@@ -428,6 +461,12 @@ def build_parser() -> argparse.ArgumentParser:
     ls = sub.add_parser("list", help="list envs, agents and reproductions")
     ls.set_defaults(func=_cmd_list)
     return parser
+
+
+def _imitation_defaults() -> Any:
+    from mavsoccer.agents.imitation import ImitationConfig
+
+    return ImitationConfig()
 
 
 def main(argv: Sequence[str] | None = None) -> int:

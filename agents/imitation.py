@@ -1,0 +1,275 @@
+"""A learned 5v5 team that starts from the chapter's team: behaviour cloning, then DAgger.
+
+Self-play PPO from scratch did not learn to score in our budgets (README, issue 11's
+diagnosis): a robot has to find a 3 cm deep kick zone through 234 ms of latency before any goal
+rewards it. Imitation gives it the chapter's skills first. The teacher is ``scripted_team``
+(Pruter et al. 2007: the ball planner, the GA path planner, odometry prediction and the online
+slip map), and the student is one policy shared by the team's five robots, acting on each
+robot's own mirrored observation only (``observation.py``), with no planner, predictor or
+memory of its own. It learns in two steps, top to bottom in :func:`train_imitation`:
+
+1. **Behaviour cloning** (Pomerleau 1991, "Efficient Training of Artificial Neural Networks
+   for Autonomous Navigation"): the teacher plays matches against a mix of opponents, and every
+   robot's observation is paired with the teacher's action for it; the policy's mean action is
+   fitted to those by least squares.
+2. **DAgger** (Ross, Gordon and Bagnell 2011, "A Reduction of Imitation Learning and Structured
+   Prediction to No-Regret Online Learning", AISTATS): the student plays, the teacher, fed the
+   same observations and infos, says what it would have done, and the labelled frames join the
+   data set; refit, repeat. A clone that only ever saw the teacher's states drifts into states
+   the teacher never visits; DAgger labels exactly those.
+
+The result is an ordinary SB3 PPO checkpoint (``checkpoints.save_checkpoint``): the leaderboard
+plays it like any learned team, and ``mavsoccer train`` can fine-tune it. Data seeds are below
+the validation range (``evaluate.VALIDATION_SEED_BASE``).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from mavsoccer.envs import OMNI_SOCCER_5V5
+
+__all__ = ["ImitationConfig", "TeamDataset", "collect_match", "train_imitation"]
+
+DATA_SEED_BASE = 20_000  # below evaluate.VALIDATION_SEED_BASE (500 000)
+
+
+@dataclass(frozen=True)
+class ImitationConfig:
+    """Everything one imitation run depends on (recorded in the checkpoint's metadata)."""
+
+    teacher: str = "scripted_team"
+    # The teacher's opponents while collecting; matches are spread evenly over them and over
+    # both sides of the field.
+    opponents: tuple[str, ...] = ("idle", "random", "scripted_team")
+    demo_matches: int = 24  # behaviour cloning: the teacher plays
+    dagger_rounds: int = 3
+    dagger_matches: int = 12  # per round: the student plays, the teacher labels
+    match_seconds: float = 30.0
+    net_arch: tuple[int, ...] = (256, 256)
+    epochs: int = 15  # per fit, over the whole aggregated data set
+    batch_size: int = 1024
+    learning_rate: float = 1e-3
+    # The policy's exploration noise if PPO fine-tunes it (std e^-1.5 = 0.22 of an action unit).
+    log_std_init: float = -1.5
+    seed: int = 0
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.demo_matches < 1 or self.dagger_rounds < 0 or self.dagger_matches < 0:
+            raise ValueError("demo_matches must be >= 1, dagger_rounds and dagger_matches >= 0")
+        if self.match_seconds <= 0 or self.epochs < 1 or self.batch_size < 1:
+            raise ValueError("match_seconds, epochs and batch_size must be positive")
+        unknown = set(self.opponents) - {"idle", "random", "scripted_team"}
+        if not self.opponents or unknown:
+            raise ValueError(f"opponents must be some of idle, random, scripted_team; got "
+                             f"{self.opponents}")
+
+
+@dataclass
+class TeamDataset:
+    """Aggregated (observation row, teacher action row) pairs, one row per robot and frame."""
+
+    observations: list[np.ndarray] = field(default_factory=list)
+    actions: list[np.ndarray] = field(default_factory=list)
+
+    def add(self, observations: np.ndarray, actions: np.ndarray) -> None:
+        self.observations.append(np.asarray(observations, dtype=np.float32))
+        self.actions.append(np.asarray(actions, dtype=np.float32))
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.concatenate(self.observations), np.concatenate(self.actions)
+
+    def __len__(self) -> int:
+        return sum(len(a) for a in self.actions)
+
+
+def _match_env(opponent: str, side: str, match_seconds: float, env_kwargs: dict[str, Any]):
+    from mavsoccer.agents.evaluate import make_env
+    from mavsoccer.agents.round_robin import match_env
+    from mavsoccer.baselines import make_agent
+
+    kwargs = {"match_seconds": match_seconds, **env_kwargs}
+    if opponent in ("idle", "random"):
+        return make_env(OMNI_SOCCER_5V5, opponent=opponent, team=side, **kwargs)
+    return match_env(lambda env: make_agent(opponent, env), side, **kwargs)
+
+
+def collect_match(opponent: str, side: str, seed: int, config: ImitationConfig,
+                  student: Callable[[np.ndarray], np.ndarray] | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
+    """One match of the teacher's team (or the ``student``'s, labelled by the teacher).
+
+    Returns every robot's observation rows (frames x 5, obs_dim), the teacher's action rows
+    for them (frames x 5, 5) and the match's metrics. The teacher sees every frame whoever acts,
+    so its memory (pose histories, camera tracks, slip maps) follows the match actually played.
+    """
+    from mavsoccer.baselines import make_agent
+
+    env = _match_env(opponent, side, config.match_seconds, config.env_kwargs)
+    try:
+        teacher = make_agent(config.teacher, env)
+        robots = int(env.unwrapped.n_per_team)
+        observation, info = env.reset(seed=seed)
+        teacher.reset(seed=seed)
+        rows, labels = [], []
+        done = False
+        while not done:
+            obs_rows = np.asarray(observation, dtype=np.float32).reshape(robots, -1)
+            label = np.asarray(teacher.act(observation, info), dtype=np.float32).reshape(robots, -1)
+            rows.append(obs_rows)
+            labels.append(label)
+            action = label if student is None else student(obs_rows)
+            observation, _, terminated, truncated, info = env.step(
+                np.asarray(action, dtype=np.float32).reshape(-1))
+            done = terminated or truncated
+        metrics = env.unwrapped.episode_metrics()
+    finally:
+        env.close()
+    return (np.concatenate(rows), np.concatenate(labels), metrics)
+
+
+def _spaces_env(observation_space: spaces.Box, action_space: spaces.Box) -> gym.Env:
+    """A stand-in env with the per-robot spaces, so that SB3 can build a PPO model around the
+    policy (nothing ever steps it)."""
+
+    class _Spaces(gym.Env):
+        def __init__(self) -> None:
+            self.observation_space = observation_space
+            self.action_space = action_space
+
+        def reset(self, *, seed=None, options=None):  # pragma: no cover - never called
+            raise RuntimeError("the imitation model's env is a placeholder")
+
+        def step(self, action):  # pragma: no cover - never called
+            raise RuntimeError("the imitation model's env is a placeholder")
+
+    return _Spaces()
+
+
+class _Student:
+    """The policy's deterministic action on normalised observation rows (for DAgger)."""
+
+    def __init__(self, model: Any, mean: np.ndarray, std: np.ndarray) -> None:
+        self.model, self.mean, self.std = model, mean, std
+
+    def __call__(self, rows: np.ndarray) -> np.ndarray:
+        import torch
+
+        x = torch.as_tensor(np.clip((rows - self.mean) / self.std, -10.0, 10.0),
+                            dtype=torch.float32)
+        with torch.no_grad():
+            return np.clip(_mean_action(self.model.policy, x).numpy(), -1.0, 1.0)
+
+
+def _mean_action(policy: Any, observations: Any) -> Any:
+    features = policy.extract_features(observations, policy.pi_features_extractor)
+    return policy.action_net(policy.mlp_extractor.forward_actor(features))
+
+
+def _fit(model: Any, x: np.ndarray, y: np.ndarray, config: ImitationConfig,
+         rng: np.random.Generator) -> float:
+    """Least squares of the policy's mean action on the data; returns the last epoch's loss."""
+    import torch
+
+    policy = model.policy
+    params = (list(policy.mlp_extractor.policy_net.parameters())
+              + list(policy.action_net.parameters()))
+    optimizer = torch.optim.Adam(params, lr=config.learning_rate)
+    xt, yt = torch.as_tensor(x), torch.as_tensor(y)
+    loss_value = float("nan")
+    for _ in range(config.epochs):
+        order = torch.as_tensor(rng.permutation(len(x)))
+        total = 0.0
+        for start in range(0, len(x), config.batch_size):
+            batch = order[start:start + config.batch_size]
+            loss = torch.mean((_mean_action(policy, xt[batch]) - yt[batch]) ** 2)
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            total += float(loss.detach()) * len(batch)
+        loss_value = total / len(x)
+    return loss_value
+
+
+def _schedule(n: int, opponents: Sequence[str], first_seed: int) -> list[tuple[str, str, int]]:
+    sides = ("blue", "yellow")
+    return [(opponents[k % len(opponents)], sides[(k // len(opponents)) % 2], first_seed + k)
+            for k in range(n)]
+
+
+def train_imitation(config: ImitationConfig, out: Path,
+                    progress: bool = True) -> tuple[Path, list[dict[str, Any]]]:
+    """Behaviour cloning and DAgger rounds; writes ``out`` (a checkpoint zip) and returns it
+    with one record per round (data size, fit loss, the student's goal difference per
+    opponent in that round's matches)."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv
+    from tqdm.auto import tqdm
+
+    from mavsoccer.agents.checkpoints import ObservationNormalizer, save_checkpoint
+
+    torch.manual_seed(config.seed)
+    rng = np.random.default_rng(config.seed)
+    seed = DATA_SEED_BASE + 10_000 * config.seed
+    data = TeamDataset()
+    history: list[dict[str, Any]] = []
+    started = time.perf_counter()
+
+    def play(n: int, student: Any, label: str) -> dict[str, list[float]]:
+        nonlocal seed
+        by_opponent: dict[str, list[float]] = {}
+        for opponent, side, match_seed in tqdm(_schedule(n, config.opponents, seed), desc=label,
+                                               disable=not progress, leave=False):
+            rows, labels, metrics = collect_match(opponent, side, match_seed, config, student)
+            data.add(rows, labels)
+            by_opponent.setdefault(opponent, []).append(float(metrics["goal_diff"]))
+        seed += n
+        return by_opponent
+
+    teacher_play = play(config.demo_matches, None, "demonstrations")
+    x, y = data.arrays()
+    # The observation normaliser is fixed from the demonstrations (VecNormalize's transform).
+    mean, var = x.mean(axis=0).astype(np.float64), x.var(axis=0).astype(np.float64)
+    normalizer = ObservationNormalizer(mean, var, clip=10.0, epsilon=1e-8)
+    std = np.sqrt(var + 1e-8)
+    observation_space = spaces.Box(-2.0, 2.0, shape=(x.shape[1],), dtype=np.float32)
+    action_space = spaces.Box(-1.0, 1.0, shape=(y.shape[1],), dtype=np.float32)
+    policy_kwargs = {"net_arch": list(config.net_arch), "activation_fn": torch.nn.Tanh,
+                     "log_std_init": config.log_std_init}
+    model = PPO("MlpPolicy", DummyVecEnv([lambda: _spaces_env(observation_space, action_space)]),
+                policy_kwargs=policy_kwargs, seed=config.seed, device="cpu")
+
+    def refit(round_index: int, student_play: dict[str, list[float]]) -> None:
+        x, y = data.arrays()
+        loss = _fit(model, normalizer(x), y, config, rng)
+        history.append({"round": round_index, "rows": len(x), "loss": loss,
+                        "goal_diff": {k: float(np.mean(v)) for k, v in student_play.items()},
+                        "wall_time_s": round(time.perf_counter() - started, 1)})
+        if progress:
+            print(json.dumps(history[-1]))
+
+    refit(0, {f"teacher vs {k}": v for k, v in teacher_play.items()})
+    for k in range(1, config.dagger_rounds + 1):
+        refit(k, play(config.dagger_matches, _Student(model, mean, std), f"DAgger round {k}"))
+
+    meta = {"env_id": OMNI_SOCCER_5V5, "kind": "team", "robots": 5, "algo": "ppo",
+            "seed": config.seed,
+            "imitation": {**asdict(config), "opponents": list(config.opponents),
+                          "net_arch": list(config.net_arch)},
+            "rounds": history, "wall_time_s": round(time.perf_counter() - started, 1),
+            "env_kwargs": {"match_seconds": config.match_seconds, **config.env_kwargs}}
+    saved_kwargs = {"net_arch": list(config.net_arch), "activation_fn": "tanh",
+                    "log_std_init": config.log_std_init}
+    path = save_checkpoint(model, Path(out), "ppo", "MlpPolicy", saved_kwargs, normalizer, meta)
+    return path, history

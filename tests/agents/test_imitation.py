@@ -1,0 +1,62 @@
+"""Imitation of the scripted team: the data are the teacher's actions, the fit learns them, and
+the result is a checkpoint the leaderboard plays as a team."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import mavsoccer.envs  # noqa: F401
+from mavsoccer.agents.imitation import ImitationConfig, collect_match, train_imitation
+from mavsoccer.agents.policy_agent import checkpoint_agent
+from mavsoccer.baselines.rollout import play_episode
+
+SHORT = ImitationConfig(demo_matches=2, dagger_rounds=1, dagger_matches=1, epochs=30,
+                        match_seconds=3.0, net_arch=(64, 64))
+
+
+def test_demonstrations_are_the_teachers_own_match():
+    rows, labels, metrics = collect_match("random", "yellow", seed=21, config=SHORT)
+    assert rows.shape == (90 * 5, 103) and labels.shape == (90 * 5, 5)
+    assert np.all(np.isfinite(rows)) and np.all(np.abs(labels) <= 1.0)
+    # The same seed again gives the same frames: the labels are the actions that were played.
+    again, again_labels, _ = collect_match("random", "yellow", seed=21, config=SHORT)
+    np.testing.assert_array_equal(rows, again)
+    np.testing.assert_array_equal(labels, again_labels)
+    assert set(metrics) >= {"goal_diff", "goals_for", "goals_against"}
+
+
+def test_a_student_is_labelled_by_the_teacher_on_the_states_it_reaches():
+    def stand_still(rows):
+        return np.zeros((rows.shape[0], 5), np.float32)
+
+    rows, labels, _ = collect_match("idle", "blue", seed=5, config=SHORT, student=stand_still)
+    teacher_rows, _, _ = collect_match("idle", "blue", seed=5, config=SHORT)
+    # The student stood still, so it saw other states than the teacher's, and the teacher
+    # still asked for motion there.
+    assert not np.array_equal(rows, teacher_rows)
+    assert np.abs(labels[:, 0:3]).max() > 0.1
+
+
+def test_imitation_fits_the_teacher_and_saves_a_team_checkpoint(tmp_path):
+    path, history = train_imitation(SHORT, tmp_path / "team.zip", progress=False)
+    assert [h["round"] for h in history] == [0, 1]
+    assert history[1]["rows"] > history[0]["rows"]
+    _, labels, _ = collect_match("idle", "blue", seed=20_000, config=SHORT)
+    # The fit explains most of the teacher's action variance on its own data.
+    assert history[0]["loss"] < 0.5 * float(np.mean(labels.var(axis=0)))
+    env = gym.make("mavsoccer/OmniSoccer5v5-v0", opponent="idle", match_seconds=2.0)
+    try:
+        agent = checkpoint_agent(env, path)
+        episode = play_episode(env, agent, seed=1_000_000)
+        assert np.isfinite(episode.metrics["goal_diff"])
+    finally:
+        env.close()
+
+
+def test_bad_configs_are_refused():
+    with pytest.raises(ValueError, match="opponents"):
+        ImitationConfig(opponents=("nobody",))
+    with pytest.raises(ValueError, match="demo_matches"):
+        ImitationConfig(demo_matches=0)
