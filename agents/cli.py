@@ -175,8 +175,8 @@ def _cmd_imitate(args: argparse.Namespace) -> int:
     for name in ("demo_matches", "dagger_matches", "epochs"):
         inputs.check_count(getattr(args, name), "--" + name.replace("_", "-"))
     inputs.check_count(args.dagger_rounds, "--dagger-rounds", minimum=0)
-    out = Path(args.out or f"runs/OmniSoccer5v5-v0/imitation/{args.seed}/model.zip")
-    inputs.check_output_dir(out.parent, "--out")
+    out = Path(args.out or f"runs/OmniSoccer5v5-v0/imitation/{args.seed}")
+    inputs.check_output_dir(out, "--out")
     config = ImitationConfig(demo_matches=args.demo_matches, dagger_rounds=args.dagger_rounds,
                              dagger_matches=args.dagger_matches, epochs=args.epochs,
                              seed=args.seed)
@@ -379,8 +379,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "cloning, then DAgger rounds (agents/imitation.py); an SB3 PPO checkpoint "
                         "the leaderboard plays")
     im.add_argument("--seed", type=int, default=0)
-    im.add_argument("--out", help="the checkpoint zip (default "
-                    "runs/OmniSoccer5v5-v0/imitation/<seed>/model.zip)")
+    im.add_argument("--out", help="the run folder: model.zip, meta.json, learning_curve.png "
+                    "(default runs/OmniSoccer5v5-v0/imitation/<seed>)")
     im.add_argument("--demo-matches", type=int, default=defaults.demo_matches)
     im.add_argument("--dagger-rounds", type=int, default=defaults.dagger_rounds)
     im.add_argument("--dagger-matches", type=int, default=defaults.dagger_matches)

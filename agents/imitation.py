@@ -207,11 +207,13 @@ def _schedule(n: int, opponents: Sequence[str], first_seed: int) -> list[tuple[s
             for k in range(n)]
 
 
-def train_imitation(config: ImitationConfig, out: Path,
+def train_imitation(config: ImitationConfig, run_dir: Path,
                     progress: bool = True) -> tuple[Path, list[dict[str, Any]]]:
-    """Behaviour cloning and DAgger rounds; writes ``out`` (a checkpoint zip) and returns it
-    with one record per round (data size, fit loss, the student's goal difference per
-    opponent in that round's matches)."""
+    """Behaviour cloning and DAgger rounds. Writes ``run_dir``/``model.zip`` (the checkpoint),
+    ``meta.json`` (its record, as ``zoo.install_run`` expects) and ``learning_curve.png``;
+    returns the checkpoint's path and one record per round (data size, fit loss, the goal
+    difference per opponent of that round's matches: the teacher's in round 0, the student's
+    after)."""
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv
@@ -271,5 +273,37 @@ def train_imitation(config: ImitationConfig, out: Path,
             "env_kwargs": {"match_seconds": config.match_seconds, **config.env_kwargs}}
     saved_kwargs = {"net_arch": list(config.net_arch), "activation_fn": "tanh",
                     "log_std_init": config.log_std_init}
-    path = save_checkpoint(model, Path(out), "ppo", "MlpPolicy", saved_kwargs, normalizer, meta)
+    run_dir = Path(run_dir)
+    path = save_checkpoint(model, run_dir / "model.zip", "ppo", "MlpPolicy", saved_kwargs,
+                           normalizer, meta)
+    (run_dir / "meta.json").write_text(json.dumps(meta, indent=2))
+    plot_rounds(history, run_dir / "learning_curve.png")
     return path, history
+
+
+def plot_rounds(history: Sequence[dict[str, Any]], out: Path) -> Path:
+    """Goal difference a match per opponent against the round (0: the teacher's own play)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    opponents = sorted({k.removeprefix("teacher vs ") for h in history for k in h["goal_diff"]})
+    for opponent in opponents:
+        xs, ys = [], []
+        for h in history:
+            for key, value in h["goal_diff"].items():
+                if key.removeprefix("teacher vs ") == opponent:
+                    xs.append(h["round"])
+                    ys.append(value)
+        ax.plot(xs, ys, marker="o", label=f"vs {opponent}")
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.set_xlabel("round (0: the teacher's demonstrations; then DAgger, the student playing)")
+    ax.set_ylabel("goal difference a match")
+    ax.legend(fontsize=8)
+    ax.set_title("Imitation of scripted_team", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out

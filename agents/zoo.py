@@ -52,6 +52,8 @@ def checkpoint_provenance(meta: dict[str, Any]) -> Provenance:
     """A checkpoint's or a run's provenance from its metadata (``meta.json`` or the
     checkpoint's own)."""
     algo = meta.get("algo") or (meta.get("config") or {}).get("algo", "?")
+    if meta.get("imitation"):  # agents/imitation.py: cloned from a baseline team
+        return Provenance("learned", f"BC + DAgger from {meta['imitation']['teacher']}")
     if meta.get("kind") == "team":
         algo = f"{algo} self-play"
     if meta.get("hybrid"):

@@ -40,7 +40,8 @@ def test_a_student_is_labelled_by_the_teacher_on_the_states_it_reaches():
 
 
 def test_imitation_fits_the_teacher_and_saves_a_team_checkpoint(tmp_path):
-    path, history = train_imitation(SHORT, tmp_path / "team.zip", progress=False)
+    path, history = train_imitation(SHORT, tmp_path, progress=False)
+    assert (tmp_path / "meta.json").is_file() and (tmp_path / "learning_curve.png").is_file()
     assert [h["round"] for h in history] == [0, 1]
     assert history[1]["rows"] > history[0]["rows"]
     _, labels, _ = collect_match("idle", "blue", seed=20_000, config=SHORT)
