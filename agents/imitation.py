@@ -220,7 +220,9 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
     from tqdm.auto import tqdm
 
     from mavsoccer.agents.checkpoints import ObservationNormalizer, save_checkpoint
+    from mavsoccer.agents.dispatch import pin_torch_threads
 
+    pin_torch_threads()  # the student acts on 5 rows a frame: threads only add overhead
     torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
     seed = DATA_SEED_BASE + 10_000 * config.seed
