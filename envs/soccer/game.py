@@ -46,7 +46,6 @@ from mavsoccer.envs.soccer.referee import (
     kickoff_poses,
 )
 from mavsoccer.envs.soccer.vision import Camera, VisionConfig, VisionLine, vision_preset
-from mavsoccer.envs.soccer.world_commands import step_requests
 
 __all__ = ["ACTION_DIM", "FRAME_HZ", "PHYSICS_HZ", "GameConfig", "SoccerGame", "make_game_config"]
 
@@ -142,7 +141,10 @@ class SoccerGame:
     """World, delay lines, camera and referee for one match (or one single-robot task)."""
 
     def __init__(self, config: GameConfig) -> None:
+        from mavsoccer.envs.soccer.frame_kernels import encoder_speeds
         from mavsoccer.envs.soccer.world import SoccerWorld
+
+        self._encoder_kernel = encoder_speeds
 
         self.config = config
         self.world = SoccerWorld(
@@ -200,7 +202,7 @@ class SoccerGame:
         self._tick_to_rad = 2.0 * math.pi / float(robot.encoder_ticks_per_rev)
         self.encoder_speeds = np.zeros((self.n, 3))
         self._zeros = np.zeros(self.n)
-        self._tick_speed = np.full((self.n, 3), self._tick_to_rad / self.frame_dt)
+        self._tick_speed = self._tick_to_rad / self.frame_dt
         self._prev_ticks = np.zeros((self.n, 3), dtype=np.int64)
         self.rng: np.random.Generator = np.random.default_rng(0)
         self.frame = 0
@@ -270,25 +272,21 @@ class SoccerGame:
     def step(self, actions: np.ndarray) -> int:
         """One frame with ``actions`` (n, 5), already validated and clipped; the referee event."""
         world, line = self.world, self.commands
-        line.push(self._command_rows(actions), self.rng)
-        acting = line.schedule()  # (S, n, ROW_WIDTH), a new array
         # The rows are valid by construction (finite actions in [-1, 1] through a fixed map),
         # so the world's input checks are skipped: its unchecked path, with the clip of the
         # wheel set-points only where this robot's commands could exceed its wheels' top speed
         # (kicks are within [0, kick_max_speed] by the map).
-        wheels = acting[..., _WHEELS]
-        if self._clip_wheels:
-            wheels = np.clip(wheels, -self._wheel_max, self._wheel_max)
-        chosen = None
-        if _max_reduce(acting[..., _KICK : _DRIBBLE + 1], None) > 0.0:
-            chosen = step_requests(acting[..., _KICK], acting[..., _DRIBBLE] > 0.0)
-        world.run_substeps(wheels.transpose(0, 2, 1), chosen)
+        setpoints, kick, dribble, requested = line.send(
+            self._command_rows(actions), self.rng, self._wheel_max if self._clip_wheels else None)
+        if requested:
+            world.run_frame(setpoints, kick, dribble)
+        else:
+            world.run_frame(setpoints, None, None)
         line.end_frame()
         self.frame += 1
         self.time_s = self.frame * self.frame_dt
         ticks = world.encoder_ticks
-        np.subtract(ticks, self._prev_ticks, out=self.encoder_speeds)
-        np.multiply(self.encoder_speeds, self._tick_speed, self.encoder_speeds)
+        self._encoder_kernel(ticks, self._prev_ticks, self.encoder_speeds, self._tick_speed)
         self._prev_ticks = ticks
         self.camera.capture(self.rng, world.robot_poses, world.ball_position)
         self.vision.push(self.camera)

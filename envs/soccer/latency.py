@@ -181,7 +181,7 @@ class CommandLine:
         # scalars and to allocate; the values are the same).
         self._jitters = np.full(self.n, self._jitter_sub)
         self._delays = np.full(self.n, self._delay_sub)
-        self._uniform = np.empty(self.n)
+        self._uniform = np.zeros(self.n)
         self._substeps = np.empty(self.substeps)
         self._eff_by_slot = self._eff[:, None, :]  # (cap, 1, n)
         self._substep_column = self._substeps[None, :, None]  # (1, S, 1)
@@ -219,6 +219,36 @@ class CommandLine:
             np.maximum(eff, self._eff[(k - 1) % cap], out=eff)
         self._buf[slot] = commands
         self._issue[slot] = k
+
+    def send(
+        self, commands: np.ndarray, rng: np.random.Generator | None, wheel_max: float | None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+        """``push(commands, rng)`` then ``schedule()``, compiled (``frame_kernels.
+        command_frame``), for rows laid out as ``game.py``'s: returns the acting wheel
+        set-points (S, n, 3) (clipped to +-``wheel_max`` unless it is None), kick speeds (S, n)
+        and dribblers (S, n) (new arrays), and whether any kick or dribble value is above 0."""
+        from mavsoccer.envs.soccer.frame_kernels import (
+            JITTER_DRAWN,
+            JITTER_FIXED,
+            JITTER_MEAN,
+            command_frame,
+        )
+
+        if self._fixed_delay is not None:
+            mode, fixed = JITTER_FIXED, self._fixed_delay
+        else:
+            mode, fixed = (JITTER_MEAN if rng is None else JITTER_DRAWN), 0
+            if rng is not None:
+                rng.random(out=self._uniform)
+        s, n = self.substeps, self.n
+        setpoints = np.empty((s, n, 3))
+        kick = np.empty((s, n))
+        dribble = np.empty((s, n), dtype=bool)
+        requested = command_frame(
+            self._buf, self._eff, self._issue, commands, self.frame, s, mode, fixed,
+            self._uniform, self._delay_sub, self._jitter_sub, wheel_max is not None,
+            0.0 if wheel_max is None else wheel_max, setpoints, kick, dribble)
+        return setpoints, kick, dribble, requested
 
     def schedule(self) -> np.ndarray:
         """(S, n, width): the command acting at each substep of the current frame."""

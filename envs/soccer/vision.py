@@ -173,100 +173,60 @@ class Camera:
         self._pose = self.state[:, 0:3]
         self._velocity = self.state[:, 3:6]
         self._age = self.state[:, 6]
-        self._scale = np.empty(n + 1)
-        # Buffers and constants for the per-frame arithmetic (numpy is slow to convert Python
-        # scalars and to allocate; the values are the same).
-        self._noise = np.empty((n + 1, 3))
-        self._delta = np.empty((n + 1, 3))
-        self._uniform = np.empty(n + 1)
-        self._seen = np.empty(n + 1, dtype=bool)
-        self._pi = np.full(n + 1, np.pi)
-        self._two_pi = np.full(n + 1, 2.0 * np.pi)
-        self._inverse_dt = np.full((n + 1, 1), 1.0 / self.frame_dt)
-        self._ones = np.ones(n + 1)
-        self._dts = np.full(n + 1, self.frame_dt)
+        # Buffers for the random draws (numpy is slow to allocate).
+        self._noise = np.zeros((n + 1, 3))
+        self._uniform = np.ones(n + 1)
         # Objects moved by hand (referee placements): their next detection starts a new track
         # (velocity 0) instead of reporting the jump as motion.
         self._restart = np.zeros(n + 1, dtype=bool)
-        self._any_restart = False
-        self._held = False  # some age is above 0
+        # Some age is above 0; some restart is pending.
+        self._flags = np.zeros(2, dtype=bool)
 
     def restart_tracks(self, rows: np.ndarray | slice) -> None:
         """Objects ``rows`` (robot indices; ``n`` is the ball) were placed by hand."""
         self._restart[rows] = True
-        self._any_restart = True
+        self._flags[1] = True
 
-    def _measure(
-        self, rng: np.random.Generator, robot_poses: np.ndarray, ball_xy: np.ndarray
-    ) -> np.ndarray:
-        """The capture's measurements (n + 1, 3): the truth plus noise, headings wrapped (an
-        internal buffer, valid until the next call)."""
+    def _fill_truth(self, robot_poses: np.ndarray, ball_xy: np.ndarray) -> np.ndarray:
         truth = self._truth
         truth[: self.n] = robot_poses
         truth[self.n, 0:2] = ball_xy[0:2]
-        if not self.config.noisy:
-            return truth
-        meas = rng.standard_normal(out=self._noise)
-        np.multiply(meas, self._sigma, meas)
-        np.add(meas, truth, meas)
-        self._wrap(meas[:, 2])
-        return meas
-
-    def _wrap(self, angle: np.ndarray) -> None:
-        """``wrap_angle`` in place on an (n + 1,) view."""
-        np.add(angle, self._pi, angle)
-        np.remainder(angle, self._two_pi, angle)
-        np.subtract(angle, self._pi, angle)
+        return truth
 
     def reset(self, rng: np.random.Generator, robot_poses: np.ndarray, ball_xy: np.ndarray) -> None:
         """The first capture: everything detected (noisy), velocities zero."""
-        self._pose[:] = self._measure(rng, robot_poses, ball_xy)
+        truth = self._fill_truth(robot_poses, ball_xy)
+        if self.config.noisy:
+            meas = rng.standard_normal(out=self._noise)
+            np.multiply(meas, self._sigma, meas)
+            np.add(meas, truth, meas)
+            meas[:, 2] = wrap_angle(meas[:, 2])
+            truth = meas
+        self._pose[:] = truth
         self._velocity.fill(0.0)
         self._age.fill(0.0)
         self._frames[0] = 0
         self._restart.fill(False)
-        self._any_restart = False
-        self._held = False
+        self._flags.fill(False)
 
     def capture(
         self, rng: np.random.Generator, robot_poses: np.ndarray, ball_xy: np.ndarray
     ) -> None:
-        """Measure the truth (robot poses (n, 3), ball position (>= 2,)) for one new frame."""
-        meas = self._measure(rng, robot_poses, ball_xy)
-        pose, age = self._pose, self._age
-        # Velocity from the last detection to this one, over the frames between them.
-        delta = np.subtract(meas, pose, self._delta)
-        self._wrap(delta[:, 2])
-        if self._held:  # some object was missed: its velocity spans the frames since it was seen
-            scale = self._scale
-            np.add(age, self._ones, scale)
-            np.multiply(scale, self._dts, scale)
-            np.divide(delta, scale[:, None], delta)
-        else:
-            np.multiply(delta, self._inverse_dt, delta)
+        """Measure the truth (robot poses (n, 3), ball position (>= 2,)) for one new frame
+        (``frame_kernels.camera_frame``: noise, velocity from the last detection over the
+        frames since it, dropouts, new tracks after placements)."""
+        from mavsoccer.envs.soccer.frame_kernels import camera_frame
+
+        truth = self._fill_truth(robot_poses, ball_xy)
+        config = self.config
+        # Draw in the order the model uses them: the noise, then the dropouts.
+        if config.noisy:
+            rng.standard_normal(out=self._noise)
+        if config.drops:
+            rng.random(out=self._uniform)
+        camera_frame(self.state, truth, self._noise, self._sigma, config.noisy, self._uniform,
+                     self._dropout, config.drops, self._restart, self._flags, self.frame_dt)
         self._frames[0] += 1
-        seen = None
-        if self.config.drops:
-            seen = np.greater_equal(rng.random(out=self._uniform), self._dropout, self._seen)
-        if self._any_restart:
-            fresh = self._restart if seen is None else self._restart & seen
-            delta[fresh] = 0.0
-            self._restart[fresh] = False
-            self._any_restart = bool(self._restart.any())
-        if seen is not None:
-            if not _all(seen):
-                mask = seen[:, None]
-                np.copyto(self._velocity, delta, where=mask)
-                np.copyto(pose, meas, where=mask)
-                age += 1.0
-                age[seen] = 0.0
-                self._held = True
-                return
-        self._velocity[:] = delta
-        pose[:] = meas
-        if self._held:
-            age.fill(0.0)
-            self._held = False
 
 
 class VisionLine:

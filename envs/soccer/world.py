@@ -173,6 +173,7 @@ class SoccerWorld(WorldTruth):
         # The velocities written to pybullet (which copies them): two lists reused for every
         # robot, rather than two new tuples per robot and substep.
         self._out_linear, self._out_angular = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
+        self._chosen = np.empty(self.n_robots, dtype=np.int64)  # near_requests' output
         self._read()
 
     # ------------------------------------------------------------------------- stepping
@@ -209,6 +210,32 @@ class SoccerWorld(WorldTruth):
         # A copy: the log keeps it, and the drive reads contiguous rows.
         self._run(np.ascontiguousarray(np.transpose(wheel_rows, (0, 2, 1)), dtype=np.float64),
                   chosen)
+
+    def run_frame(self, setpoints: np.ndarray, kick: np.ndarray | None,
+                  dribble: np.ndarray | None) -> None:
+        """``run_substeps`` for commands as arrays, unchecked: ``setpoints`` (S, n, 3)
+        C-contiguous float64 wheel set-points within +-``max_wheel_speed``, ``kick`` (S, n)
+        speeds within [0, ``kick_max_speed``] and ``dribble`` (S, n) bool, or both None (nobody
+        kicks or dribbles). Arrays nobody changes later: the replay log keeps them. At each
+        substep only the robots that ask and have the ball near enough for the kicker's test
+        are handed to it (frame_kernels.near_requests; the kicker skips the others)."""
+        self._log.call("run_frame", setpoints, kick, dribble)
+        substep = self._substep
+        if kick is None:
+            for row in setpoints:
+                substep(row, None)
+            return
+        from mavsoccer.envs.soccer.frame_kernels import near_requests
+
+        body, near_sq, chosen = self._body, self._ball_handling.near_sq, self._chosen
+        for row, kicks, dribbles in zip(setpoints, kick, dribble, strict=True):
+            ball = self._ball_pos
+            count = near_requests(body, ball[0], ball[1], near_sq, kicks, dribbles, chosen)
+            asked = None
+            if count:
+                asked = [(i, float(kicks[i]), bool(dribbles[i]))
+                         for i in chosen[:count].tolist()]
+            substep(row, asked)
 
     def _run(self, setpoints: np.ndarray, chosen: list | None) -> None:
         """S substeps with set-points (S, n, 3) (an array nobody changes later: the replay log
