@@ -34,6 +34,9 @@ __all__ = [
     "command_frame",
     "encoder_speeds",
     "near_requests",
+    "observation_frame",
+    "waiting_frame",
+    "wheel_truth",
     "wrap",
 ]
 
@@ -41,8 +44,10 @@ TWO_PI = 2.0 * math.pi
 # How the command line times a command (``command_frame``'s ``mode``): a fixed whole number of
 # substeps (no jitter), the mean jitter (no generator), or a jitter drawn per robot.
 JITTER_FIXED, JITTER_MEAN, JITTER_DRAWN = 0, 1, 2
-# Columns of a command-line row (game.py): wheel set-points, kick speed, dribble.
-WHEELS, KICK, DRIBBLE = 8, 11, 12
+# Columns of a command-line row (game.py): body velocity, wheel set-points, kick, dribble.
+BODY, WHEELS, KICK, DRIBBLE = 5, 8, 11, 12
+# Rows of the drive's wheel state (traction.py: COMMAND, RIM, INTEGRAL, IMPULSE, TRAVEL).
+RIM, TRAVEL = 1, 4
 # Columns of a camera state row (vision.py): x, y, heading, vx, vy, omega, age.
 HEADING, AGE = 2, 6
 
@@ -194,3 +199,127 @@ def encoder_speeds(ticks, previous_ticks, speeds, tick_speed):  # pragma: no cov
     for k in range(speeds.shape[0]):
         for i in range(speeds.shape[1]):
             speeds[k, i] = (ticks[k, i] - previous_ticks[k, i]) * tick_speed
+
+
+# observation_frame's ``parts``: where each part of the observation table starts, and H.
+POSE_PART, AGE_PART, ENC_PART, HIST_PART, BALL_PART, LOCAL_PART, TIME_PART, HISTORY = range(8)
+# observation_frame's ``scale``: the reciprocal scales, then the scales the ball is divided by.
+INV_X, INV_Y, INV_SPEED, INV_ANGULAR, INV_WHEEL, HALF_X, HALF_Y, MAX_SPEED = range(8)
+AGE_SCALE = 10.0  # observation.AGE_SCALE: frames of camera age that map to 1.0
+OBS_BOUND = 2.0  # observation.OBS_BOUND
+
+
+@njit(cache=True)
+def observation_frame(state, sin, cos, wheel_speeds, history, time_left, parts, scale, table,
+                      index, out):  # pragma: no cover - compiled
+    """``SoccerObservation.build``: every value any robot sees, once per team view, into
+    ``table`` (2, size) (row 0 blue's view, row 1 yellow's: the world turned by pi), clipped
+    to +-OBS_BOUND, then each robot's observation gathered from it, ``out[i, j] =
+    float32(table.flat[index[i, j]])``.
+
+    ``state`` (n + 1, 7) the camera report (robots, then the ball: x, y, heading, vx, vy,
+    omega, age), ``sin``/``cos`` (n,) of the robots' reported headings, ``wheel_speeds`` (n, 3)
+    rad/s, ``history`` (H, n, >= 3) normalised actions oldest first, ``time_left`` in [0, 1].
+    """
+    n = sin.shape[0]
+    pose, age, enc = parts[POSE_PART], parts[AGE_PART], parts[ENC_PART]
+    hist, local, frames = parts[HIST_PART], parts[LOCAL_PART], parts[HISTORY]
+    ball_x, ball_y = state[n, 0], state[n, 1]
+    for k in range(n):
+        # Pose and velocity, normalised; yellow's view flips all but omega.
+        row = pose + 7 * k
+        table[0, row] = state[k, 0] * scale[INV_X]
+        table[0, row + 1] = state[k, 1] * scale[INV_Y]
+        table[0, row + 2] = sin[k] * 1.0
+        table[0, row + 3] = cos[k] * 1.0
+        table[0, row + 4] = state[k, 3] * scale[INV_SPEED]
+        table[0, row + 5] = state[k, 4] * scale[INV_SPEED]
+        table[0, row + 6] = state[k, 5] * scale[INV_ANGULAR]
+        for a in range(6):
+            table[1, row + a] = table[0, row + a] * -1.0
+        table[1, row + 6] = table[0, row + 6]
+        value = min(state[k, AGE], AGE_SCALE) * (1.0 / AGE_SCALE)
+        table[0, age + k] = value
+        table[1, age + k] = value
+        for i in range(3):
+            value = wheel_speeds[k, i] * scale[INV_WHEEL]
+            table[0, enc + 3 * k + i] = value
+            table[1, enc + 3 * k + i] = value
+        for h in range(frames):
+            for a in range(3):
+                column = hist + 3 * (frames * k + h) + a
+                table[0, column] = history[h, k, a]
+                table[1, column] = history[h, k, a]
+        # The ball relative to the robot, in the robot's frame (the same in both views).
+        dx, dy = ball_x - state[k, 0], ball_y - state[k, 1]
+        first = cos[k] * dx + sin[k] * dy
+        second = cos[k] * dy - sin[k] * dx
+        table[0, local + 2 * k] = first * scale[INV_X]
+        table[0, local + 2 * k + 1] = second * scale[INV_X]
+        table[1, local + 2 * k] = table[0, local + 2 * k]
+        table[1, local + 2 * k + 1] = table[0, local + 2 * k + 1]
+    ball = parts[BALL_PART]
+    table[0, ball] = ball_x / scale[HALF_X]
+    table[0, ball + 1] = ball_y / scale[HALF_Y]
+    table[0, ball + 2] = state[n, 3] / scale[MAX_SPEED]
+    table[0, ball + 3] = state[n, 4] / scale[MAX_SPEED]
+    table[0, ball + 4] = min(state[n, AGE] / AGE_SCALE, 1.0)
+    for a in range(4):
+        table[1, ball + a] = -table[0, ball + a]
+    table[1, ball + 4] = table[0, ball + 4]
+    table[0, parts[TIME_PART]] = time_left
+    table[1, parts[TIME_PART]] = time_left
+    flat = table.reshape(-1)
+    for j in range(flat.shape[0]):
+        flat[j] = max(min(flat[j], OBS_BOUND), -OBS_BOUND)
+    for i in range(out.shape[0]):
+        for j in range(out.shape[1]):
+            out[i, j] = np.float32(flat[index[i, j]])
+
+
+@njit(cache=True)
+def waiting_frame(buf, eff, frame, substeps, physics_dt, first, body, kick, dribble, wait,
+                  count):  # pragma: no cover - compiled
+    """``CommandLine.waiting``, split into its parts: for robots ``first .. first + m - 1``
+    (m = ``count``'s length), the commands sent but not acting at the start of frame ``frame``,
+    oldest first, in ``R`` fixed rows (R = ``wait``'s second axis): ``body`` (m, R, 3) body
+    velocities, ``kick`` (m, R) speeds, ``dribble`` (m, R) dribblers, ``wait`` (m, R) seconds
+    until each acts, ``count`` (m,) the rows in use; the rows from ``count`` on are zero
+    commands that never act (``wait`` inf)."""
+    cap, rows = buf.shape[0], wait.shape[1]
+    start = frame * substeps
+    oldest = frame % cap  # the ring's oldest slot, ``rows`` newest ones from cap - rows on
+    for m in range(count.shape[0]):
+        r = first + m
+        # Arrivals grow with the issue (the link keeps its order): the waiting commands are
+        # the newest ones, the last ``in_flight`` of the ``rows`` newest slots.
+        in_flight = 0
+        for j in range(rows):
+            if eff[(oldest + cap - rows + j) % cap, r] > start:
+                in_flight += 1
+        count[m] = in_flight
+        for j in range(rows):
+            if j < in_flight:
+                slot = (oldest + cap - in_flight + j) % cap
+                for a in range(3):
+                    body[m, j, a] = buf[slot, r, BODY + a]
+                kick[m, j] = buf[slot, r, KICK]
+                dribble[m, j] = buf[slot, r, DRIBBLE] > 0.0
+                wait[m, j] = (eff[slot, r] - start) * physics_dt
+            else:
+                body[m, j, :] = 0.0
+                kick[m, j] = 0.0
+                dribble[m, j] = False
+                wait[m, j] = np.inf
+
+
+@njit(cache=True)
+def wheel_truth(wheels, radius, tick_scale, ticks, speeds):  # pragma: no cover - compiled
+    """Each wheel's cumulative encoder ticks, ``ticks`` (n, 3) int64 = floor(rim travel x
+    ``tick_scale`` / r) (``tick_scale`` = dt x ticks per revolution / 2 pi), and its angular
+    speed, ``speeds`` (n, 3) = rim speed / r (rad/s), from the drive's wheel state ``wheels``
+    (n, traction.N_WHEEL_STATE, 3) and radii ``radius`` (3, n)."""
+    for k in range(ticks.shape[0]):
+        for i in range(3):
+            ticks[k, i] = math.floor(wheels[k, TRAVEL, i] * tick_scale / radius[i, k])
+            speeds[k, i] = wheels[k, RIM, i] / radius[i, k]

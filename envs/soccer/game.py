@@ -323,26 +323,22 @@ class SoccerGame:
         ``count``, the rows in use. The rows from ``count`` on are empty: a zero command that
         never acts (``time_to_act_s`` inf), so a reader that integrates every row until it
         acts gets the same answer. New arrays on every call (the dicts hold views of them)."""
-        rows, wait, count = self.commands.waiting(self.in_flight_rows, robot)
+        body, kick, dribble, wait, count = self.commands.waiting_parts(self.in_flight_rows, robot)
         if robot is not None:
-            return {"body_velocity": rows[0, :, _BODY], "kick_speed": rows[0, :, _KICK],
-                    "dribble": rows[0, :, _DRIBBLE] > 0.0, "time_to_act_s": wait[0],
-                    "count": count[0]}
+            return {"body_velocity": body[0], "kick_speed": kick[0], "dribble": dribble[0],
+                    "time_to_act_s": wait[0], "count": count[0]}
         # Iterating an array gives its rows as views: one pass for all robots.
-        flights = [
+        return [
             {
-                "body_velocity": body,
-                "kick_speed": kick,
-                "dribble": dribble,
+                "body_velocity": velocity,
+                "kick_speed": speed,
+                "dribble": on,
                 "time_to_act_s": time_to_act,
                 "count": k,
             }
-            for body, kick, dribble, time_to_act, k in zip(
-                rows[..., _BODY], rows[..., _KICK], rows[..., _DRIBBLE] > 0.0, wait, count,
-                strict=True,
-            )
+            for velocity, speed, on, time_to_act, k in zip(body, kick, dribble, wait, count,
+                                                         strict=True)
         ]
-        return flights
 
     def close(self) -> None:
         if not self._closed:

@@ -313,6 +313,29 @@ class CommandLine:
             wait[robot, k:] = np.inf
         return commands, wait, count
 
+    def waiting_parts(
+        self, rows: int, robot: int | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``waiting(rows, robot)`` for rows laid out as ``game.py``'s, compiled
+        (``frame_kernels.waiting_frame``) and split into new arrays: body velocities
+        (n, rows, 3), kick speeds (n, rows), dribblers (n, rows, bool), ``wait_s`` (n, rows) and
+        ``count`` (n,) (a leading axis of 1 instead of n with ``robot``)."""
+        from mavsoccer.envs.soccer.frame_kernels import waiting_frame
+
+        if not self.max_in_flight <= rows <= self.capacity:
+            raise ValueError(
+                f"rows must lie in {self.max_in_flight}..{self.capacity}, got {rows}"
+            )
+        first, m = (0, self.n) if robot is None else (int(robot), 1)
+        body = np.empty((m, rows, 3))
+        kick = np.empty((m, rows))
+        dribble = np.empty((m, rows), dtype=bool)
+        wait = np.empty((m, rows))
+        count = np.empty(m, dtype=np.intp)
+        waiting_frame(self._buf, self._eff, self.frame, self.substeps, self.physics_dt, first,
+                      body, kick, dribble, wait, count)
+        return body, kick, dribble, wait, count
+
     def in_flight(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Commands sent but not yet acting at the start of the current frame.
 

@@ -246,6 +246,28 @@ class SoccerObservation:
         self._local_scale = np.full((n, 2), 1.0 / scales.half_x)
         self._bound = np.full(self._table.shape, OBS_BOUND)
         self._neg_bound = -self._bound
+        # For ``build_compiled``: where the table's parts start, the scales, sin/cos buffers.
+        self._parts = np.array([pp["pose"].start, pp["age"].start, pp["enc"].start,
+                                pp["hist"].start, pp["ball"].start, pp["local"].start,
+                                pp["time"].start, self.history], dtype=np.int64)
+        self._scale = np.array([*scales.reciprocals, scales.half_x, scales.half_y,
+                                scales.max_speed])
+        self._sin, self._cos = np.empty(n), np.empty(n)
+
+    def build_compiled(
+        self, state: np.ndarray, wheel_speeds: np.ndarray, history: np.ndarray, time_left: float
+    ) -> np.ndarray:
+        """``build`` from a camera report's ``state`` (n + 1, 7) (``VisionReport.state``),
+        compiled (``frame_kernels.observation_frame``): the same values, bit for bit."""
+        from mavsoccer.envs.soccer.frame_kernels import observation_frame
+
+        heading = state[: self.n, 2]
+        np.sin(heading, self._sin)
+        np.cos(heading, self._cos)
+        out = np.empty((self.n, self.dim), dtype=np.float32)
+        observation_frame(state, self._sin, self._cos, wheel_speeds, history, time_left,
+                          self._parts, self._scale, self._table, self._index, out)
+        return out
 
     def build(
         self,

@@ -322,14 +322,8 @@ class SoccerParallelEnv(CopyableEnv, ParallelEnv):
 
     def _observe(self) -> dict[str, np.ndarray]:
         game = self.game
-        report = game.vision.delayed()
-        obs = self.builder.build(
-            report.robots,
-            report.robot_velocities,
-            report.robot_age,
-            report.ball,
-            report.ball_velocity,
-            float(report.ball_age[0]),
+        obs = self.builder.build_compiled(
+            game.vision.delayed().state,
             game.encoder_speeds,
             game.commands.history(self.builder.history),
             game.time_left_fraction(),

@@ -70,6 +70,8 @@ from mavsoccer.envs.soccer.observation import (
 
 __all__ = ["SingleRobotEnv"]
 
+_all = np.logical_and.reduce  # ndarray.all without its Python wrapper
+
 
 class SingleRobotEnv(CopyableEnv, gym.Env):
     """Base class: subclasses define ``task_dim``, ``_task_reset``, ``_task_features`` and
@@ -189,7 +191,7 @@ class SingleRobotEnv(CopyableEnv, gym.Env):
         value = np.asarray(action, dtype=np.float64)
         if value.shape != (3,):
             raise ValueError(f"action of agent 'robot' has shape {value.shape}; expected (3,)")
-        if not np.isfinite(value).all():
+        if not _all(np.isfinite(value)):
             raise ValueError(f"action of agent 'robot' is not finite: {value}; expected (3,)")
         row = self._actions[0, 0:3]
         np.minimum(value, 1.0, out=row)

@@ -85,8 +85,8 @@ class WorldTruth:
         """(n, 3) true wheel angular speeds, rad/s."""
         value = self._truth.get("wheel_speeds")
         if value is None:
-            value = _readonly(self._model.wheel_speeds.T.copy())
-            self._truth["wheel_speeds"] = value
+            self._wheel_truth()
+            value = self._truth["wheel_speeds"]
         return value
 
     @property
@@ -94,11 +94,21 @@ class WorldTruth:
         """(n, 3) int64 cumulative ticks of each *wheel* (signed: forward turns count up)."""
         value = self._truth.get("ticks")
         if value is None:
-            scale = self.physics_dt * self.robot.encoder_ticks_per_rev / (2 * math.pi)
-            model = self._model
-            value = np.floor(model.rim_travel * scale / model.radius).astype(np.int64).T.copy()
-            self._truth["ticks"] = value = _readonly(value)
+            self._wheel_truth()
+            value = self._truth["ticks"]
         return value
+
+    def _wheel_truth(self) -> None:
+        """Both wheel truths at once (frame_kernels.wheel_truth), new read-only arrays."""
+        from mavsoccer.envs.soccer.frame_kernels import wheel_truth
+
+        model = self._model
+        ticks = np.empty((self.n_robots, 3), dtype=np.int64)
+        speeds = np.empty((self.n_robots, 3))
+        scale = self.physics_dt * self.robot.encoder_ticks_per_rev / (2 * math.pi)
+        wheel_truth(model.wheels, model.radius, scale, ticks, speeds)
+        self._truth["ticks"] = _readonly(ticks)
+        self._truth["wheel_speeds"] = _readonly(speeds)
 
     @property
     def kick_ready(self) -> np.ndarray:
