@@ -1,0 +1,188 @@
+"""The compiled per-frame kernels (frame_kernels.py) give what a straightforward numpy
+evaluation of the same model gives, bit for bit, on random inputs."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mavsoccer.envs.soccer import frame_kernels as fk
+from mavsoccer.envs.soccer.drive import RobotConfig
+from mavsoccer.envs.soccer.field import field_preset
+from mavsoccer.envs.soccer.latency import CommandLine, LatencyConfig
+from mavsoccer.envs.soccer.observation import ObservationScales, SoccerObservation
+from mavsoccer.envs.soccer.vision import Camera, VisionConfig, wrap_angle
+
+
+def _same_bits(a: np.ndarray, b: np.ndarray) -> None:
+    a, b = np.asarray(a), np.asarray(b)
+    assert a.shape == b.shape and a.dtype == b.dtype
+    if a.dtype.kind == "f":
+        a, b = a.view(f"i{a.itemsize}"), b.view(f"i{b.itemsize}")
+    np.testing.assert_array_equal(a, b)
+
+
+def test_wrap_is_numpys_wrap_angle_bit_for_bit() -> None:
+    rng = np.random.default_rng(0)
+    angles = np.concatenate([
+        rng.uniform(-50.0, 50.0, 5000), rng.normal(0.0, 1e-3, 500),
+        [0.0, -0.0, math.pi, -math.pi, 2 * math.pi, -2 * math.pi, 3 * math.pi, 1e-300, 1e6],
+        np.nextafter(math.pi, [0.0, 10.0]), np.nextafter(-math.pi, [0.0, -10.0]),
+    ])
+    _same_bits(np.array([fk.wrap(float(a)) for a in angles]), wrap_angle(angles))
+
+
+class _ReferenceCamera:
+    """The camera model as plain numpy on a (n + 1, 7) state: measure with noise, velocity from
+    the last detection over the frames since it, hold missed objects and count their age, start
+    new tracks for placed objects."""
+
+    def __init__(self, camera: Camera) -> None:
+        self.state = camera.state.copy()
+        self.sigma, self.dropout, self.dt = camera._sigma, camera._dropout, camera.frame_dt
+        self.restart = np.zeros(camera.n + 1, dtype=bool)
+        self.config = camera.config
+
+    def capture(self, rng, truth: np.ndarray) -> None:
+        pose, velocity, age = self.state[:, 0:3], self.state[:, 3:6], self.state[:, 6]
+        meas = truth.copy()
+        if self.config.noisy:
+            meas = rng.standard_normal(truth.shape) * self.sigma + truth
+            meas[:, 2] = wrap_angle(meas[:, 2])
+        delta = meas - pose
+        delta[:, 2] = wrap_angle(delta[:, 2])
+        if (age > 0).any():
+            delta = delta / ((age + 1.0) * self.dt)[:, None]
+        else:
+            delta = delta * (1.0 / self.dt)
+        seen = np.ones(len(age), dtype=bool)
+        if self.config.drops:
+            seen = rng.random(len(age)) >= self.dropout
+        fresh = self.restart & seen
+        delta[fresh] = 0.0
+        self.restart[fresh] = False
+        velocity[seen] = delta[seen]
+        pose[seen] = meas[seen]
+        age[~seen] += 1.0
+        age[seen] = 0.0
+
+
+@pytest.mark.parametrize("config", [
+    VisionConfig(),
+    VisionConfig(0.01, 0.05, 0.02, 0.3, 0.5),
+    VisionConfig(0.0, 0.0, 0.0, 0.2, 0.0),
+    VisionConfig(0.003, 0.03, 0.003, 0.0, 0.0),
+    VisionConfig(0.0, 0.0, 0.0, 0.0, 0.0),
+])
+def test_camera_frame_is_the_numpy_camera(config: VisionConfig) -> None:
+    n = 6
+    rng = np.random.default_rng(3)
+    camera = Camera(n, config, 30.0)
+    truth = np.column_stack([rng.uniform(-2, 2, (n + 1, 2)), rng.uniform(-3, 3, n + 1)])
+    truth[n, 2] = 0.0
+    camera.reset(np.random.default_rng(4), truth[:n], truth[n])
+    reference = _ReferenceCamera(camera)
+    ours, theirs = np.random.default_rng(5), np.random.default_rng(5)
+    for frame in range(300):
+        truth[:, 0:2] += rng.normal(0.0, 0.03, (n + 1, 2))
+        truth[:n, 2] = wrap_angle(truth[:n, 2] + rng.normal(0.0, 0.4, n))
+        if frame % 17 == 5:  # a placement: robots 1 and 3 and the ball start new tracks
+            camera.restart_tracks(np.array([1, 3, n]))
+            reference.restart[[1, 3, n]] = True
+        camera.capture(ours, truth[:n], truth[n])
+        reference.capture(theirs, truth)
+        _same_bits(camera.state, reference.state)
+    assert camera.report.frame == 300
+
+
+@pytest.mark.parametrize("delay_s, jitter_s, hz, draw", [
+    (0.08, 0.008, 120, True), (0.08, 0.008, 120, False), (0.0, 0.0, 120, True),
+    (0.03, 0.05, 240, True), (0.013, 0.0045, 120, True), (0.1, 0.0, 120, True),
+])
+def test_command_frame_is_push_then_schedule(delay_s, jitter_s, hz, draw) -> None:
+    n, substeps, width = 4, hz // 30, 13
+    config = LatencyConfig(vision_frames=2, command_delay_s=delay_s, jitter_s=jitter_s)
+    numpy_line = CommandLine(n, width, config, 1.0 / hz, substeps, min_capacity=6)
+    compiled = CommandLine(n, width, config, 1.0 / hz, substeps, min_capacity=6)
+    rng = np.random.default_rng(6)
+    ours, theirs = np.random.default_rng(7), np.random.default_rng(7)
+    for _ in range(120):
+        rows = rng.uniform(-30.0, 30.0, (n, width))
+        rows[:, 11] = np.maximum(rows[:, 11], 0.0) * (rng.random(n) < 0.3)
+        rows[:, 12] = rng.uniform(-1, 1, n)
+        numpy_line.push(rows, theirs if draw else None)
+        acting = numpy_line.schedule()
+        setpoints, kick, dribble, requested = compiled.send(rows, ours if draw else None, 25.0)
+        _same_bits(setpoints, np.clip(acting[..., 8:11], -25.0, 25.0))
+        _same_bits(kick, acting[..., 11])
+        _same_bits(dribble, acting[..., 12] > 0.0)
+        assert requested == bool(acting[..., 11:13].max() > 0.0)
+        for rows_kept in range(compiled.max_in_flight, compiled.capacity + 1):
+            for robot in (None, 2):
+                rows_out, wait, count = numpy_line.waiting(rows_kept, robot)
+                body, kicks, dribbles, wait_c, count_c = compiled.waiting_parts(rows_kept, robot)
+                _same_bits(body, rows_out[..., 5:8])
+                _same_bits(kicks, rows_out[..., 11])
+                _same_bits(dribbles, rows_out[..., 12] > 0.0)
+                _same_bits(wait_c, wait)
+                _same_bits(count_c, count)
+        numpy_line.end_frame()
+        compiled.end_frame()
+        np.testing.assert_array_equal(compiled._eff, numpy_line._eff)
+
+
+def test_command_frame_without_a_clip_passes_set_points_through() -> None:
+    config = LatencyConfig(vision_frames=1, command_delay_s=0.0, jitter_s=0.0)
+    line = CommandLine(2, 13, config, 1.0 / 120, 4)
+    rows = np.full((2, 13), 80.0)
+    setpoints, _, _, requested = line.send(rows, None, None)
+    np.testing.assert_array_equal(setpoints, 80.0)
+    assert requested
+
+
+@pytest.mark.parametrize("m, history", [(5, 7), (1, 3), (6, 0)])
+def test_observation_frame_is_the_numpy_builder(m: int, history: int) -> None:
+    scales = ObservationScales.from_configs(field_preset("paper"), RobotConfig())
+    builder = SoccerObservation(m, history, scales)
+    rng = np.random.default_rng(8)
+    n = 2 * m
+    for _ in range(50):
+        state = np.column_stack([
+            rng.uniform(-4, 4, (n + 1, 2)), rng.uniform(-math.pi, math.pi, n + 1),
+            rng.uniform(-5, 5, (n + 1, 3)), rng.integers(0, 15, n + 1).astype(float),
+        ])
+        wheels = rng.uniform(-150, 150, (n, 3))
+        commands = rng.uniform(-1, 1, (history, n, 13))
+        time_left = float(rng.uniform(0, 1))
+        expected = builder.build(state[:n, 0:3], state[:n, 3:6], state[:n, 6], state[n, 0:2],
+                                 state[n, 3:5], float(state[n, 6]), wheels, commands,
+                                 time_left)
+        _same_bits(builder.build_compiled(state, wheels, commands, time_left), expected)
+
+
+def test_wheel_truth_is_the_numpy_formula() -> None:
+    rng = np.random.default_rng(9)
+    wheels = rng.normal(0.0, 50.0, (8, 5, 3))
+    radius = rng.uniform(0.02, 0.04, (3, 8))
+    ticks, speeds = np.empty((8, 3), dtype=np.int64), np.empty((8, 3))
+    fk.wheel_truth(wheels, radius, 0.37, ticks, speeds)
+    travel, rim = wheels[:, 4, :].T, wheels[:, 1, :].T
+    _same_bits(ticks, np.floor(travel * 0.37 / radius).astype(np.int64).T)
+    _same_bits(speeds, (rim / radius).T)
+
+
+def test_near_requests_are_the_kickers_distance_test() -> None:
+    rng = np.random.default_rng(10)
+    out = np.empty(10, dtype=np.int64)
+    for _ in range(200):
+        body = rng.uniform(-1, 1, (10, 10))
+        kick = np.where(rng.random(10) < 0.4, rng.uniform(0, 6, 10), 0.0)
+        dribble = rng.random(10) < 0.4
+        bx, by, near = *rng.uniform(-1, 1, 2), 0.3
+        count = fk.near_requests(body, bx, by, near, kick, dribble, out)
+        dx, dy = bx - body[:, 0], by - body[:, 1]
+        expected = [i for i in range(10) if (kick[i] > 0.0 or dribble[i])
+                    and not dx[i] * dx[i] + dy[i] * dy[i] > near]
+        assert out[:count].tolist() == expected
