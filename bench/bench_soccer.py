@@ -20,7 +20,10 @@ median); ``omnidrive_steps_per_s``, ``omnigoto_steps_per_s``, ``omninavigate_ste
 ``omnisoccer5v5_gym_steps_per_s``, ``parallel5v5_steps_per_s`` (the PettingZoo game again, in
 the blocks paired with the old code's) and ``single_robot_steps_per_s`` (the slower of OmniDrive
 and OmniGoTo); with an old checkout, ``*_old_steps_per_s`` and ``*_speedup`` (paired medians) and
-``single_robot_speedup`` (the smaller of OmniDrive's and OmniGoTo's); ``*_speedup_cpu``, the
+``single_robot_speedup`` (the smaller of OmniDrive's and OmniGoTo's); ``soccer_env_compile_s``, a
+fresh process's first 5v5 game (import, build, reset, one step) with an empty numba cache (the
+drive and the frame kernels compile, once per machine), and ``soccer_env_cached_first_step_s``
+the same with the cache filled; ``*_speedup_cpu``, the
 same pairs' ratio of steps per CPU second of the worker process (on a machine shared with other
 work the wall clock also counts the time the worker waits for the core; CPU time counts less
 of it).
@@ -107,6 +110,27 @@ def _peer_rate(seconds: float) -> float | None:
     return None
 
 
+_FIRST_STEP = """
+import time
+start = time.perf_counter()
+from mavsoccer.envs.soccer import parallel_env
+env = parallel_env()
+env.reset(seed=0)
+env.step({a: [0.5, 0.0, 0.1, 1.0, 1.0] for a in env.agents})
+print(time.perf_counter() - start)
+"""
+
+
+def first_step_seconds(cache_dir: str) -> float:
+    """Seconds of a fresh process's first 5v5 game (imported, built, reset and stepped once),
+    with numba's cache in ``cache_dir`` (empty: numba compiles the drive and the frame
+    kernels; filled: it loads them)."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
+    out = subprocess.run([sys.executable, "-c", _FIRST_STEP], capture_output=True, text=True,
+                         env=env, timeout=600, check=True, cwd=tempfile.gettempdir())
+    return float(out.stdout.strip().splitlines()[-1])
+
+
 def run(quick: bool = False) -> dict[str, float | str]:
     blocks = 2 if quick else 5
     steps = 300 if quick else 2000
@@ -169,6 +193,9 @@ def run(quick: bool = False) -> dict[str, float | str]:
         results["soccer_first_call_s"] = max(new.first_call.values())
     finally:
         new.close()
+    with tempfile.TemporaryDirectory() as cache:
+        results["soccer_env_compile_s"] = first_step_seconds(cache)
+        results["soccer_env_cached_first_step_s"] = first_step_seconds(cache)
     return results
 
 

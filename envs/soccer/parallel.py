@@ -66,6 +66,8 @@ from mavsoccer.envs.soccer.rewards import RobotRewardTerms
 
 __all__ = ["RewardConfig", "SoccerParallelEnv", "validate_actions"]
 
+_all = np.logical_and.reduce  # ndarray.all without its Python wrapper
+
 
 @dataclass(frozen=True)
 class RewardConfig:
@@ -102,12 +104,12 @@ class RewardConfig:
 def validate_actions(
     actions: Any, names: list[str], out: np.ndarray, rows: np.ndarray | None = None
 ) -> None:
-    """Copy ``actions[name]`` for every name into ``out[rows]`` (clipped to [-1, 1]).
+    """Copy ``actions[name]`` for every name into ``out[rows]`` (clipped to [-1, 1]; default
+    rows: the first ``len(names)``).
 
     Raises ValueError naming the first agent whose action is missing, has the wrong shape or is
     not finite.
     """
-    rows = np.arange(len(names)) if rows is None else rows
     try:
         stacked = np.array([actions[name] for name in names], dtype=np.float64)
     except (KeyError, TypeError, ValueError):
@@ -115,7 +117,7 @@ def validate_actions(
     if (
         stacked is None
         or stacked.shape != (len(names), ACTION_DIM)
-        or not np.isfinite(stacked).all()
+        or not _all(np.isfinite(stacked), None)
     ):
         for name in names:
             if name not in actions:
@@ -138,7 +140,10 @@ def validate_actions(
         raise ValueError(f"actions must map each agent to shape ({ACTION_DIM},)")
     np.minimum(stacked, 1.0, out=stacked)
     np.maximum(stacked, -1.0, out=stacked)
-    out[rows] = stacked
+    if rows is None:
+        out[: len(names)] = stacked
+    else:
+        out[rows] = stacked
 
 
 class SoccerParallelEnv(CopyableEnv, ParallelEnv):
