@@ -236,7 +236,7 @@ class SoccerGame:
         self.vision.reset(self.camera)
         if self.referee is not None:
             self.referee.reset()
-        self._prev_ticks = self.world.encoder_ticks.copy()
+        self._prev_ticks = self.world.encoder_ticks  # read-only, replaced, never changed
         self.encoder_speeds.fill(0.0)
         self.frame = 0
         self.time_s = 0.0
