@@ -14,7 +14,9 @@ response (motor speed loop, inertia, traction), as the real one did:
   the one sent before it), as a DECT link does.
 
 Both lines are ring buffers over all robots at once; nothing is allocated per step but small
-arrays.
+arrays. The game sends a frame's commands and reads what acts at each substep in one compiled
+pass (``CommandLine.send``, ``frame_kernels.command_frame``); ``push`` and ``schedule`` are the
+same model as numpy steps.
 """
 
 from __future__ import annotations

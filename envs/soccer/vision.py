@@ -149,7 +149,10 @@ class VisionReport:
 class Camera:
     """Measures the truth once per frame with noise and dropouts; keeps the held values.
 
-    Its state is one (n + 1, 7) array (robots, then the ball): pose, velocity, age.
+    Its state is one (n + 1, 7) array (robots, then the ball): pose, velocity, age. A capture is
+    one compiled pass over it (``frame_kernels.camera_frame``), with the random numbers drawn
+    here from the env's generator: the noise (n + 1, 3) standard normals, then the dropouts
+    (n + 1) uniforms.
     """
 
     def __init__(self, n_robots: int, config: VisionConfig, frame_hz: float) -> None:

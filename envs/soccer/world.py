@@ -13,11 +13,11 @@ after a collision is what the next drive step starts from, so collisions, pushin
 wheels' grip interact.
 
 API: ``reset``, ``step_substep`` / ``step_substeps`` / ``step_frame`` (checked commands),
-``run_substeps`` (unchecked, for the game loop), truth, placements and contact queries
-(world_truth.py), ``close``. A reset rebuilds the world from scratch (``resetSimulation``: the
-only reset after which pybullet's contact caches cannot depend on past episodes, so that the
-same arguments give the same trajectory). Pickling and ``copy.deepcopy`` give an independent
-world that continues the same trajectory bit for bit (world_replay.py).
+``run_substeps`` / ``run_frame`` (unchecked, for the game loop), truth, placements and contact
+queries (world_truth.py), ``close``. A reset rebuilds the world from scratch
+(``resetSimulation``: the only reset after which pybullet's contact caches cannot depend on past
+episodes, so that the same arguments give the same trajectory). Pickling and ``copy.deepcopy``
+give an independent world that continues the same trajectory bit for bit (world_replay.py).
 
 Behaviour worth knowing:
 

@@ -317,6 +317,45 @@ def test_run_substeps_is_step_substeps_without_the_checks():
         b.close()
 
 
+def test_run_frame_is_step_substeps_without_the_checks_and_copies_alike():
+    """The game loop's array path (only robots near the ball handed to the kicker) steps
+    exactly as the checked one, bit for bit, and a copy taken half way continues alike."""
+    import copy
+
+    a, b = SoccerWorld(field_preset("paper")), SoccerWorld(field_preset("paper"))
+    try:
+        poses = np.array([[-1.5, y, 0.0] for y in np.linspace(-1.5, 1.5, a.n_robots)])
+        for k, t in enumerate((0.0, 2.1, 4.2)):  # three robots at the ball, facing it
+            poses[k] = (0.115 * np.cos(t), 0.115 * np.sin(t), t - np.pi)
+        for world in (a, b):
+            world.reset(np.random.default_rng(1), poses, np.zeros(2))
+        rng = np.random.default_rng(3)
+        copied = None
+        kicks = 0
+        for frame in range(24):
+            setpoints = rng.uniform(-5, 5, (4, a.n_robots, 3))
+            kick = np.where(rng.random((4, a.n_robots)) < 0.3, 3.0, 0.0)
+            dribble = rng.random((4, a.n_robots)) < 0.5
+            a.step_substeps(setpoints, kick, dribble)
+            b.run_frame(np.ascontiguousarray(setpoints), kick, dribble)
+            if copied is not None:
+                copied.run_frame(np.ascontiguousarray(setpoints), kick, dribble)
+            if frame == 11:
+                copied = copy.deepcopy(b)
+            kicks += a.last_kicker >= 0
+        assert kicks > 0
+        for world in (b, copied):
+            np.testing.assert_array_equal(a.robot_poses, world.robot_poses)
+            np.testing.assert_array_equal(a.robot_velocities, world.robot_velocities)
+            np.testing.assert_array_equal(a.ball_position, world.ball_position)
+            np.testing.assert_array_equal(a.encoder_ticks, world.encoder_ticks)
+    finally:
+        a.close()
+        b.close()
+        if copied is not None:
+            copied.close()
+
+
 def test_the_ball_state_is_pybullets_own_also_while_it_lies_still(monkeypatch):
     """The world reads the ball back unless it lay still with nothing written to it and no
     contact pushing it; its state is pybullet's after every substep: lying still while the
