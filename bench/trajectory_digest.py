@@ -2,7 +2,8 @@
 bit the same: run it with two checkouts' interpreters and compare the printed digests.
 
 For each env (the four soccer gym ids and the PettingZoo game, with several settings) it plays
-``STEPS`` seeded random actions (resetting at episode ends) and hashes every observation,
+``STEPS`` seeded random actions (and, for one game, robots that chase the ball, so that goals,
+kick-offs and balls out happen), resetting at episode ends, and hashes every observation,
 reward, termination, truncation and info value (arrays by their bytes, dtypes and shapes;
 floats by their exact bits), per env. ``--dump DIR`` also writes the per-step hashes, so that
 the first differing step can be found.
@@ -75,6 +76,7 @@ def _parallel_cases():
     return [
         ("parallel", {}),
         ("parallel_short", {"match_seconds": 3.0}),
+        ("parallel_chase", {"chase": True, "match_seconds": 20.0}),
         ("parallel_ssl_b", {"field": "ssl-b", "latency": "ssl-2024", "vision": "ideal",
                             "end_on_goal": True, "max_cycles": 120}),
         ("parallel_shaped", {"reward": {"ball_progress": 1.0, "ball_approach": 0.5,
@@ -113,9 +115,28 @@ def digest_gym(env_id: str, kwargs: dict, steps: int) -> list[str]:
     return hashes
 
 
+def _chase(env, rng: np.random.Generator) -> dict[str, np.ndarray]:
+    """Every robot drives at the ball (from the truth), turns to face the goal it attacks and
+    kicks, with noise: the ball goes out and into goals now and then (referee paths)."""
+    world = env.game.world
+    poses, ball = world.robot_poses, world.ball_position[:2]
+    actions = {}
+    for i, agent in enumerate(env.agents):
+        dx, dy = ball - poses[i, :2]
+        c, s = np.cos(poses[i, 2]), np.sin(poses[i, 2])
+        fx, fy = c * dx + s * dy, -s * dx + c * dy
+        norm = max(float(np.hypot(fx, fy)), 1e-9)
+        facing = (0.0 if i < len(env.agents) // 2 else np.pi) - poses[i, 2]
+        action = np.array([fx / norm, fy / norm, np.clip(np.sin(facing), -1, 1), 1.0,
+                           rng.uniform(-1, 1)], np.float32)
+        actions[agent] = action + rng.normal(0.0, 0.2, 5).astype(np.float32)
+    return actions
+
+
 def digest_parallel(kwargs: dict, steps: int) -> list[str]:
     from mavsoccer.envs.soccer import parallel_env
 
+    chase = kwargs.pop("chase", False)
     env = parallel_env(**kwargs)
     rng = np.random.default_rng(2)
     hashes = []
@@ -126,7 +147,8 @@ def digest_parallel(kwargs: dict, steps: int) -> list[str]:
     episode = 0
     for _ in range(steps):
         h = hashlib.sha256()
-        actions = {a: _kick_heavy(rng, (5,)) for a in env.agents}
+        actions = (_chase(env, rng) if chase
+                   else {a: _kick_heavy(rng, (5,)) for a in env.agents})
         out = env.step(actions)
         _feed(h, out)
         _feed(h, env.state())
@@ -146,7 +168,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     cases = [(name, lambda i=i, k=k: digest_gym(i, k, args.steps))
              for name, i, k in _gym_cases()]
-    cases += [(name, lambda k=k: digest_parallel(k, args.steps)) for name, k in _parallel_cases()]
+    cases += [(name, lambda k=k: digest_parallel(dict(k), args.steps))
+              for name, k in _parallel_cases()]
     for name, run in cases:
         if args.only and args.only not in name:
             continue
