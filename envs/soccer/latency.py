@@ -14,7 +14,9 @@ response (motor speed loop, inertia, traction), as the real one did:
   the one sent before it), as a DECT link does.
 
 Both lines are ring buffers over all robots at once; nothing is allocated per step but small
-arrays.
+arrays. The game sends a frame's commands and reads what acts at each substep in one compiled
+pass (``CommandLine.send``, ``frame_kernels.command_frame``); ``push`` and ``schedule`` are the
+same model as numpy steps.
 """
 
 from __future__ import annotations
@@ -181,7 +183,7 @@ class CommandLine:
         # scalars and to allocate; the values are the same).
         self._jitters = np.full(self.n, self._jitter_sub)
         self._delays = np.full(self.n, self._delay_sub)
-        self._uniform = np.empty(self.n)
+        self._uniform = np.zeros(self.n)
         self._substeps = np.empty(self.substeps)
         self._eff_by_slot = self._eff[:, None, :]  # (cap, 1, n)
         self._substep_column = self._substeps[None, :, None]  # (1, S, 1)
@@ -219,6 +221,36 @@ class CommandLine:
             np.maximum(eff, self._eff[(k - 1) % cap], out=eff)
         self._buf[slot] = commands
         self._issue[slot] = k
+
+    def send(
+        self, commands: np.ndarray, rng: np.random.Generator | None, wheel_max: float | None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+        """``push(commands, rng)`` then ``schedule()``, compiled (``frame_kernels.
+        command_frame``), for rows laid out as ``game.py``'s: returns the acting wheel
+        set-points (S, n, 3) (clipped to +-``wheel_max`` unless it is None), kick speeds (S, n)
+        and dribblers (S, n) (new arrays), and whether any kick or dribble value is above 0."""
+        from mavsoccer.envs.soccer.frame_kernels import (
+            JITTER_DRAWN,
+            JITTER_FIXED,
+            JITTER_MEAN,
+            command_frame,
+        )
+
+        if self._fixed_delay is not None:
+            mode, fixed = JITTER_FIXED, self._fixed_delay
+        else:
+            mode, fixed = (JITTER_MEAN if rng is None else JITTER_DRAWN), 0
+            if rng is not None:
+                rng.random(out=self._uniform)
+        s, n = self.substeps, self.n
+        setpoints = np.empty((s, n, 3))
+        kick = np.empty((s, n))
+        dribble = np.empty((s, n), dtype=bool)
+        requested = command_frame(
+            self._buf, self._eff, self._issue, commands, self.frame, s, mode, fixed,
+            self._uniform, self._delay_sub, self._jitter_sub, wheel_max is not None,
+            0.0 if wheel_max is None else wheel_max, setpoints, kick, dribble)
+        return setpoints, kick, dribble, requested
 
     def schedule(self) -> np.ndarray:
         """(S, n, width): the command acting at each substep of the current frame."""
@@ -282,6 +314,29 @@ class CommandLine:
             commands[robot, k:] = 0.0
             wait[robot, k:] = np.inf
         return commands, wait, count
+
+    def waiting_parts(
+        self, rows: int, robot: int | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``waiting(rows, robot)`` for rows laid out as ``game.py``'s, compiled
+        (``frame_kernels.waiting_frame``) and split into new arrays: body velocities
+        (n, rows, 3), kick speeds (n, rows), dribblers (n, rows, bool), ``wait_s`` (n, rows) and
+        ``count`` (n,) (a leading axis of 1 instead of n with ``robot``)."""
+        from mavsoccer.envs.soccer.frame_kernels import waiting_frame
+
+        if not self.max_in_flight <= rows <= self.capacity:
+            raise ValueError(
+                f"rows must lie in {self.max_in_flight}..{self.capacity}, got {rows}"
+            )
+        first, m = (0, self.n) if robot is None else (int(robot), 1)
+        body = np.empty((m, rows, 3))
+        kick = np.empty((m, rows))
+        dribble = np.empty((m, rows), dtype=bool)
+        wait = np.empty((m, rows))
+        count = np.empty(m, dtype=np.intp)
+        waiting_frame(self._buf, self._eff, self.frame, self.substeps, self.physics_dt, first,
+                      body, kick, dribble, wait, count)
+        return body, kick, dribble, wait, count
 
     def in_flight(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Commands sent but not yet acting at the start of the current frame.
