@@ -3,10 +3,12 @@
 The map takes the desired driving direction phi and returns three wheel-speed factors; the
 run-time law (their Fig. 8) multiplies the factors by the desired speed v and adds the wheel
 speeds of the desired rotation omega. ``KohonenMap1D`` stores and returns factors only; the
-wheel geometry lives with ``SlipCompensator`` (the run-time law for one robot's map, reusable
-by any team agent), which ``calibrate_drive`` fits from camera-measured calibration runs in
-``OmniDrive-v0`` and ``SOMDriveAgent`` (the ``som`` baseline) drives with. Angles are in
-radians inside (the chapter's degrees appear only in comments).
+wheel geometry lives with ``SlipCompensator`` (the run-time law for one robot's map at one
+speed, reusable by any team agent) and ``SpeedScheduledCompensator`` (maps at several speeds,
+interpolated in speed), which are fitted from the camera-measured calibration runs of
+``som_calibration`` (the chapter's Sect. 2.2 measurement) and which ``SOMDriveAgent`` (the
+``som`` baseline) drives with. Angles are in radians inside (the chapter's degrees appear only
+in comments).
 
 Decisions where the chapter (Pruter et al. 2007, Sect. 2, Eq. 2) leaves a gap: how the map's
 targets between the 12 measured directions were obtained, the number of training samples, the
@@ -34,18 +36,36 @@ angle wrap at 0/360 degrees, and how the neighbourhood h shrinks:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
+# The calibration runs live in their own module; re-exported here, where callers found them.
+from mavsoccer.baselines.som_calibration import (
+    CALIBRATION_SEED_BASE,
+    MEASURES,
+    DriveCalibration,
+    HoldAction,
+    _to_action,
+    calibrate_drive,
+    calibrate_speeds,
+    drive_and_measure,
+    fit_body_velocity,
+    make_calibration_env,
+)
+
 __all__ = [
     "CALIBRATION_SEED_BASE",
     "DriveCalibration",
+    "HoldAction",
     "KohonenMap1D",
+    "MEASURES",
     "SOMDriveAgent",
     "SlipCompensator",
+    "SpeedScheduledCompensator",
     "calibrate_drive",
+    "calibrate_speeds",
     "drive_and_measure",
     "fit_body_velocity",
     "make_calibration_env",
@@ -174,191 +194,6 @@ def runtime_wheel_speeds(som: KohonenMap1D, direction: np.ndarray | float,
     return som.factors(direction) * speed[..., None] + np.asarray(rotation_wheel_speeds)
 
 
-# =============================================================================================
-# Slip compensation on the robot: calibration, the run-time law, the OmniDrive agent.
-# =============================================================================================
-#
-# Calibration (ours, in place of the chapter's hand-made two stages, Sect. 2.2): a self-supervised
-# inverse model, learnt by iterative correction. For each calibration direction phi (robot frame)
-# the robot drives open loop at a constant body command c; the camera alone measures the body
-# velocity it really drove, b = (vx, vy, omega) (a least-squares fit of the camera track, see
-# ``fit_body_velocity``); the command is corrected by the error through the nominal kinematics,
-# c <- c + (b_desired - b), b_desired = (v cos phi, v sin phi, 0), and driven again. The omega
-# term is the chapter's stage 1 (rotation compensation: correct the wheels until the heading
-# stays constant), the (vx, vy) term its stage 2 (drift: correct until the robot goes where it is
-# sent); we do both at once because the nominal kinematics decouple them to first order, and an
-# automated loop needs no hand correction. The map is then trained on (phi, wheel speeds of c /
-# v), all three wheels (the chapter's labels), and the run-time law is the chapter's Fig. 8.
-
-CALIBRATION_SEED_BASE = 3_000_000  # episode seeds of calibration runs: outside the protocol's
-# training (seed * 1000 + i), validation (500_000 + ...) and held-out (1_000_000 + ...) ranges.
-
-
-def fit_body_velocity(times: np.ndarray, poses: np.ndarray) -> np.ndarray:
-    """The constant body velocity (vx, vy, omega) that best explains a camera track.
-
-    ``times`` (N,) capture times, ``poses`` (N, 3) camera poses (x, y, heading). The heading is
-    fitted as h0 + omega t (least squares on the unwrapped heading); with that heading the
-    position of a robot driving the constant body velocity (vx, vy) is
-    p(t) = p0 + vx (C(t), S(t)) + vy (-S(t), C(t)), C and S the integrals of cos h and sin h, which
-    is linear in (p0, vx, vy): a second least-squares fit gives them.
-    """
-    t = np.asarray(times, dtype=float)
-    poses = np.asarray(poses, dtype=float)
-    if t.size < 4:
-        raise ValueError(f"fit_body_velocity needs at least 4 captures, got {t.size}")
-    t = t - t[0]
-    heading = np.unwrap(poses[:, 2])
-    omega, h0 = np.polyfit(t, heading, 1)
-    if abs(omega) < 1e-9:
-        c_int, s_int = t * math.cos(h0), t * math.sin(h0)
-    else:
-        c_int = (np.sin(h0 + omega * t) - math.sin(h0)) / omega
-        s_int = (math.cos(h0) - np.cos(h0 + omega * t)) / omega
-    n = t.size
-    design = np.zeros((2 * n, 4))
-    design[:n, 0] = 1.0
-    design[n:, 1] = 1.0
-    design[:n, 2], design[n:, 2] = c_int, s_int
-    design[:n, 3], design[n:, 3] = -s_int, c_int
-    rhs = np.concatenate([poses[:, 0], poses[:, 1]])
-    solution = np.linalg.lstsq(design, rhs, rcond=None)[0]
-    return np.array([solution[2], solution[3], omega])
-
-
-def _steady_after_s(env: Any, speed: float) -> float:
-    """When a run from rest has reached its speed: the command delay, the setpoint ramp (if the
-    robot has one) and 0.25 s for the speed loops to settle."""
-    config = env.unwrapped.config
-    ramp = float(getattr(config.robot, "max_acceleration", 1.0))
-    delay = config.latency.command_delay_s + config.latency.jitter_s
-    return delay + speed / ramp + 0.25
-
-
-def drive_and_measure(env: Any, body_command: np.ndarray, direction_body: float, speed: float,
-                      seed: int) -> np.ndarray:
-    """One open-loop calibration run in ``OmniDrive-v0``: reset with the direction and speed (so
-    the run is placed on the field), hold the robot-frame ``body_command`` (SI) for the whole
-    episode, and return the body velocity the camera saw (``fit_body_velocity`` over the fresh
-    detections once the robot is at speed). Reads ``info["vision"]`` only."""
-    unwrapped = env.unwrapped
-    robot = unwrapped.config.robot
-    fresh_age = unwrapped.config.latency.vision_frames
-    heading = float(getattr(unwrapped, "heading", 0.0))
-    options = {"direction": heading + direction_body, "speed": speed, "heading": heading}
-    from mavsoccer.baselines.rollout import play_episode
-
-    times, poses = [], []
-    after = math.inf
-
-    def collect(info: dict[str, Any]) -> None:
-        vision = info["vision"]
-        if vision["age_frames"] <= fresh_age and vision["capture_time_s"] >= after:
-            times.append(vision["capture_time_s"])
-            poses.append(np.array(vision["pose"], dtype=float))
-
-    def on_step(t: int, observation: Any, info: dict[str, Any]) -> None:
-        nonlocal after
-        if t == 0:  # the reset's info: the run has not moved yet
-            after = _steady_after_s(env, speed)
-        else:
-            collect(info)
-
-    episode = play_episode(env, HoldAction(_to_action(body_command, robot)), seed,
-                           options=options, on_step=on_step)
-    collect(episode.final_info)
-    if len(times) < 10:
-        raise ValueError(
-            f"calibration run too short: {len(times)} camera captures after the robot reached "
-            f"speed ({after:.2f} s); use runs of a few seconds (make_calibration_env)")
-    return fit_body_velocity(np.array(times), np.array(poses))
-
-
-class HoldAction:
-    """An agent that holds one action for the whole episode (an open-loop run)."""
-
-    def __init__(self, action: np.ndarray) -> None:
-        self.action = action
-
-    def reset(self, seed: int | None = None) -> None:
-        pass
-
-    def act(self, observation: Any, info: dict[str, Any]) -> np.ndarray:
-        return self.action
-
-
-def _to_action(body_command: np.ndarray, robot: Any) -> np.ndarray:
-    from mavsoccer.baselines.naive import body_velocity_to_action
-
-    return body_velocity_to_action(body_command, robot.max_speed, robot.max_angular_speed)
-
-
-@dataclass(frozen=True)
-class DriveCalibration:
-    """What the calibration runs found, one row per calibration direction.
-
-    ``directions`` (K,) robot-frame directions [rad]; ``speed`` the calibration speed [m/s];
-    ``commands`` (K, 3) the corrected body commands (SI) that drive each direction straight at
-    ``speed`` without turning; ``measured`` (I, K, 3) the body velocity the camera measured in
-    each iteration (iteration 0: the nominal command); ``runs`` the episodes driven."""
-
-    directions: np.ndarray
-    speed: float
-    commands: np.ndarray
-    measured: np.ndarray
-    runs: int
-
-
-def calibrate_drive(env: Any, n_directions: int = 36, speed: float | None = None,
-                    iterations: int = 2, seed: int = CALIBRATION_SEED_BASE) -> DriveCalibration:
-    """Calibration runs on ``env`` (an ``OmniDrive-v0``, ideally a copy of the one to be played,
-    with the same robot): ``n_directions`` evenly spaced robot-frame directions (k 360 / K deg),
-    each driven ``iterations`` times, the command corrected after every run; that is
-    ``iterations * n_directions`` episodes. ``speed`` defaults to the middle of the env's speed
-    range. (A first-order correction through the nominal kinematics cancels a small linear
-    error in one step; later runs mostly average the camera's noise.)"""
-    if n_directions < 1 or iterations < 1:
-        raise ValueError("n_directions and iterations must be >= 1")
-    unwrapped = env.unwrapped
-    if speed is None:
-        low, high = getattr(unwrapped, "speed_range", (0.3, 1.2))
-        speed = 0.5 * (low + high)
-    directions = np.arange(n_directions) * (TWO_PI / n_directions)
-    desired = np.stack([speed * np.cos(directions), speed * np.sin(directions),
-                        np.zeros(n_directions)], axis=1)
-    commands = desired.copy()
-    measured = np.zeros((iterations, n_directions, 3))
-    for iteration in range(iterations):
-        for k, phi in enumerate(directions):
-            run_seed = seed + iteration * n_directions + k
-            measured[iteration, k] = drive_and_measure(env, commands[k], float(phi), speed,
-                                                       run_seed)
-        # Every run drove the command it was given; its error, through the nominal
-        # kinematics (the identity on body velocities), corrects that command.
-        commands = commands + (desired - measured[iteration])
-    return DriveCalibration(directions, float(speed), commands, measured,
-                            iterations * n_directions)
-
-
-CALIBRATION_RUN_S = 3.0  # OmniDrive's default episode: at 0.75 m/s, 2.25 m across the field
-
-
-def make_calibration_env(env: Any, time_limit_s: float = CALIBRATION_RUN_S) -> Any:
-    """A fresh ``OmniDriveEnv`` with the same configuration and robot as ``env`` (wrapped or not),
-    for calibration runs of ``time_limit_s`` that leave the played env untouched."""
-    from mavsoccer.envs.soccer.drive_env import OmniDriveEnv
-
-    u = env.unwrapped
-    config = u.config
-    return OmniDriveEnv(
-        speed_range=u.speed_range, heading=u.heading, robot_seed=u.robot_seed,
-        field=config.field, latency=config.latency, vision=config.vision,
-        variation=config.variation, robot=config.robot, physics_hz=config.physics_hz,
-        time_limit_s=time_limit_s,
-        n_per_team=config.n_per_team,
-    )
-
-
 LABEL_KINDS = ("full", "residual")
 
 
@@ -452,36 +287,136 @@ class SlipCompensator:
         return self.wheel_speeds(phi, float(speed), float(omega)) @ self._wheels_to_body
 
 
+class SpeedScheduledCompensator:
+    """Slip compensation calibrated at several speeds: one ``SlipCompensator`` per calibration
+    speed, the wheel-speed factors interpolated linearly in the commanded speed between the two
+    calibration speeds that bracket it (held at the nearest one outside their range), then the
+    chapter's run-time law (Fig. 8). The chapter's drift depends on the speed (Fig. 6: four
+    speeds) but it trains one map over phi; a map per speed is ours. With one calibration it is
+    that speed's ``SlipCompensator``, whatever the commanded speed."""
+
+    def __init__(self, compensators: Sequence[SlipCompensator], speeds: Sequence[float]) -> None:
+        self.compensators = tuple(compensators)
+        self.speeds = np.array([float(v) for v in speeds])
+        if not self.compensators or len(self.compensators) != self.speeds.size:
+            raise ValueError("one compensator per calibration speed is required")
+        if np.any(np.diff(self.speeds) <= 0) or self.speeds[0] <= 0:
+            raise ValueError(f"calibration speeds must be > 0 and increasing: {self.speeds}")
+        self.robot = self.compensators[0].robot
+
+    @classmethod
+    def fit(cls, calibrations: Sequence[DriveCalibration], robot: Any, n_nodes: int = 32,
+            labels: str = "full", seed: int = 0, **map_kwargs: Any
+            ) -> SpeedScheduledCompensator:
+        """``SlipCompensator.fit`` on each calibration (sorted by speed)."""
+        ordered = sorted(calibrations, key=lambda c: c.speed)
+        return cls([SlipCompensator.fit(c, robot, n_nodes, labels, seed, **map_kwargs)
+                    for c in ordered], [c.speed for c in ordered])
+
+    def wheel_factors(self, direction_body: float, speed: float) -> np.ndarray:
+        """(3,) wheel speeds per m/s of travel in ``direction_body`` (rad) at ``speed``."""
+        speeds = self.speeds
+        if speeds.size == 1 or speed <= speeds[0]:
+            return self.compensators[0].wheel_factors(direction_body)
+        if speed >= speeds[-1]:
+            return self.compensators[-1].wheel_factors(direction_body)
+        upper = int(np.searchsorted(speeds, speed, side="right"))
+        w = (speed - speeds[upper - 1]) / (speeds[upper] - speeds[upper - 1])
+        return ((1.0 - w) * self.compensators[upper - 1].wheel_factors(direction_body)
+                + w * self.compensators[upper].wheel_factors(direction_body))
+
+    def body_command(self, direction_world: float, speed: float, omega: float,
+                     heading: float) -> np.ndarray:
+        """As ``SlipCompensator.body_command``, with the factors interpolated in speed."""
+        values = (direction_world, speed, omega, heading)
+        if not all(math.isfinite(float(v)) for v in values):
+            raise ValueError(f"SpeedScheduledCompensator.body_command: non-finite input {values}")
+        if speed < 0:
+            raise ValueError(f"SpeedScheduledCompensator.body_command: speed must be >= 0, "
+                             f"got {speed}")
+        base = self.compensators[0]
+        phi = (float(direction_world) - float(heading)) % TWO_PI
+        rotation = np.array([0.0, 0.0, float(omega)]) @ base._body_to_wheels
+        wheels = self.wheel_factors(phi, float(speed)) * float(speed) + rotation
+        return wheels @ base._wheels_to_body
+
+
+def default_calibration_speeds(env: Any, count: int = 4) -> tuple[float, ...]:
+    """``count`` speeds evenly over the env's ``speed_range``, its ends included (OmniDrive's
+    default range: 0.3, 0.6, 0.9, 1.2 m/s; the chapter's Fig. 6 shows four speeds)."""
+    low, high = getattr(env.unwrapped, "speed_range", (0.3, 1.2))
+    if high <= low or count == 1:
+        return (0.5 * (low + high),)
+    return tuple(float(v) for v in np.linspace(low, high, count))
+
+
+_CALIBRATIONS: dict[tuple, tuple[DriveCalibration, ...]] = {}  # see _calibrations
+
+
+def _calibrations(env: Any, speeds: tuple[float, ...], n_directions: int, iterations: int,
+                  measure: str, seed: int) -> tuple[DriveCalibration, ...]:
+    """``calibrate_speeds`` on a copy of ``env``, remembered for this process: the world is
+    deterministic given its configuration, the robot and the episode seeds, so a second agent
+    for the same robot and settings (a hybrid and its baseline, say) would drive the very same
+    runs."""
+    u = env.unwrapped
+    key = (repr(u.config), u.robot_seed, u.speed_range, u.heading, speeds, n_directions,
+           iterations, measure, seed)
+    if key not in _CALIBRATIONS:
+        calibration_env = make_calibration_env(env)
+        try:
+            _CALIBRATIONS[key] = calibrate_speeds(calibration_env, speeds, n_directions,
+                                                  iterations, seed, measure)
+        finally:
+            calibration_env.close()
+        while len(_CALIBRATIONS) > 8:
+            _CALIBRATIONS.pop(next(iter(_CALIBRATIONS)))
+    return _CALIBRATIONS[key]
+
+
 class SOMDriveAgent:
     """``OmniDrive-v0``: the chapter's Kohonen-map slip compensation (Sects. 2.2-2.4).
 
-    At construction the agent calibrates its map on the robot it will drive: ``calibrate_drive``
-    on a copy of the env (same configuration, same ``robot_seed``), ``n_directions`` directions
-    x ``iterations`` runs of the env's episode length, then ``SlipCompensator.fit`` (an
-    ``n_nodes`` map). That needs a fixed robot: with ``robot_seed=None`` (a new robot every
-    episode) it raises.
+    At construction the agent calibrates its maps on the robot it will drive, on a copy of the
+    env (same configuration, same ``robot_seed``): ``som_calibration.calibrate_speeds`` at
+    ``calibration_speeds`` (default: four speeds over the env's speed range), ``n_directions``
+    directions x ``iterations`` open-loop runs from rest each, corrected by ``measure``; then
+    ``SpeedScheduledCompensator.fit`` (an ``n_nodes`` map per speed). That needs a fixed robot:
+    with ``robot_seed=None`` (a new robot every episode) it raises.
 
     Each step: travel direction = the commanded world direction, speed = the commanded speed,
-    omega = 0, through ``SlipCompensator.body_command`` with the heading from ``heading``
-    (``naive.drive_heading``): ``"filtered"`` (default) the camera heading through a low-pass
-    (``naive.HeadingFilter``, gain ``heading_filter_gain``) started at the task's start heading;
-    ``"camera"`` the raw camera heading, as ``naive_drive`` uses it; ``"start"`` the start
-    heading, open loop as the chapter's robots drove (the map's rotation compensation must then
-    keep the heading).
+    omega = 0, through the compensator's ``body_command`` with the heading from ``heading``
+    (``naive.drive_heading``): ``"start"`` (default) the start heading, open loop as the
+    chapter's robots drove their map; ``"filtered"`` the camera heading through a low-pass
+    (``naive.HeadingFilter``, gain ``heading_filter_gain``) started at the start heading;
+    ``"camera"`` the raw camera heading, as ``naive_drive`` uses it.
 
-    ``calibration`` (a ``calibrate_drive`` result for this robot) skips the calibration runs,
-    e.g. to compare maps of several sizes on one calibration.
+    Why the defaults (measure "circle", heading "start"): the circle calibration aims each
+    direction through the start's slip and heading jump, which repeat run after run on one robot;
+    a robot that then drives open loop repeats them too. A camera heading sees the jump and
+    rotates the command a second time, so it goes with ``measure="body"`` (the steady drift in
+    the robot frame), the previous default: on held-out robots 201-202 at 0.75 m/s, mean
+    ``drift_deg`` 0.67 (body, filtered) against 0.54 (circle at 0.6 and 0.9 m/s, open loop), the
+    1 m circle 0.77 against 0.36 deg (naive: 2.43 / 2.08 deg). The cost: 4 x 36 x 3 = 432
+    calibration runs of 3 s (the body default was 72), remembered per process (``_calibrations``).
+
+    ``calibration`` (a ``DriveCalibration`` or a sequence of them, for this robot) skips the
+    calibration runs, e.g. to compare maps of several sizes on one calibration. Calibration
+    episodes use seeds from ``CALIBRATION_SEED_BASE + 1000 seed``.
     """
 
     def __init__(self, env: Any, n_nodes: int = 32, n_directions: int = 36,
-                 iterations: int = 2, calibration_speed: float | None = None,
-                 heading: str = "filtered", labels: str = "full",
+                 iterations: int = 3, calibration_speeds: Sequence[float] | None = None,
+                 measure: str = "circle", heading: str = "start", labels: str = "full",
                  heading_filter_gain: float = 0.1, seed: int = 0,
-                 calibration: DriveCalibration | None = None) -> None:
+                 calibration: DriveCalibration | Sequence[DriveCalibration] | None = None
+                 ) -> None:
         from mavsoccer.baselines.naive import DRIVE_HEADING_SOURCES, HeadingFilter
 
         if heading not in DRIVE_HEADING_SOURCES:
             raise ValueError(f"heading must be one of {DRIVE_HEADING_SOURCES}, got {heading!r}")
+        if measure not in MEASURES:
+            raise ValueError(f"measure must be one of {MEASURES}, got {measure!r}")
         unwrapped = env.unwrapped
         if calibration is None and getattr(unwrapped, "robot_seed", None) is None:
             raise ValueError(
@@ -492,16 +427,20 @@ class SOMDriveAgent:
         self.heading_source = heading
         self.heading_filter = HeadingFilter(heading_filter_gain)
         if calibration is None:
-            calibration_env = make_calibration_env(env)
-            try:
-                calibration = calibrate_drive(
-                    calibration_env, n_directions, calibration_speed, iterations,
-                    seed=CALIBRATION_SEED_BASE + 1000 * int(seed))
-            finally:
-                calibration_env.close()
-        self.calibration = calibration
-        self.compensator = SlipCompensator.fit(self.calibration, robot, n_nodes, labels,
-                                               seed=seed)
+            speeds = tuple(float(v) for v in (calibration_speeds if calibration_speeds
+                                              is not None else default_calibration_speeds(env)))
+            calibration = _calibrations(env, speeds, n_directions, iterations, measure,
+                                        CALIBRATION_SEED_BASE + 1000 * int(seed))
+        elif isinstance(calibration, DriveCalibration):
+            calibration = (calibration,)
+        self.calibrations = tuple(calibration)
+        self.compensator = SpeedScheduledCompensator.fit(self.calibrations, robot, n_nodes,
+                                                         labels, seed=seed)
+
+    @property
+    def calibration(self) -> DriveCalibration:
+        """The calibration at the lowest speed (the only one for a one-speed agent)."""
+        return self.calibrations[0]
 
     def reset(self, seed: int | None = None) -> None:
         self.heading_filter.reset()

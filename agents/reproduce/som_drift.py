@@ -60,6 +60,8 @@ TEST_DIRECTIONS_DEG = tuple(18.0 * k + 5.0 for k in range(20))
 # a transient no static map over phi can cancel.
 TEST_SPEED = 0.75
 NODE_COUNTS = (2, 4, 8, 16, 32, 64, 128, 256)  # Fig. 10's powers of two
+# m/s: a slow and a fast test speed, between the calibration speeds (0.3, 0.6, 0.9, 1.2).
+OTHER_SPEEDS = (0.4, 1.1)
 EPISODE_SEED_BASE = 4_000_000
 
 
@@ -98,6 +100,10 @@ def _drift_curve(env: Any, agent: Any, directions: np.ndarray, speed: float,
             np.array([m["circle_drift_deg"] for m in out]))
 
 
+def _mean_abs_deg(angles: np.ndarray) -> float:
+    return float(np.degrees(np.abs(angles)).mean())
+
+
 def run(out_dir: Path, quick: bool = False) -> Reproduction:
     import gymnasium as gym
     import matplotlib
@@ -108,9 +114,11 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     import mavsoccer.envs  # noqa: F401
     from mavsoccer.baselines.naive import NaiveDriveAgent
     from mavsoccer.baselines.som import (
-        SlipCompensator,
         SOMDriveAgent,
+        SpeedScheduledCompensator,
         calibrate_drive,
+        calibrate_speeds,
+        default_calibration_speeds,
         make_calibration_env,
     )
 
@@ -119,50 +127,68 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     robots = HELD_OUT_ROBOTS[:1] if quick else HELD_OUT_ROBOTS
     directions_deg = np.array(TEST_DIRECTIONS_DEG[::4] if quick else TEST_DIRECTIONS_DEG)
     directions = np.deg2rad(directions_deg)
-    n_calibration, iterations = (12, 1) if quick else (36, 2)
+    n_calibration, iterations = (12, 2) if quick else (36, 3)
     node_counts = (2, 8, 32) if quick else NODE_COUNTS
     variants = ("naive", "som") if quick else (
-        "naive", "som", "naive_filtered", "som_camera", "som_open_loop")
+        "naive", "som", "som_filtered", "som_body", "naive_filtered")
+    other_speeds = () if quick else OTHER_SPEEDS
 
     drift = {v: [] for v in variants}  # per robot: (D,) mean |drift|
     signed = {v: [] for v in variants}
     circle = {v: [] for v in variants}  # per robot: (D,) the chapter's 1 m-circle drift
+    at_speed = {(v, name): [] for v in other_speeds for name in ("naive", "som")}
     max_by_nodes = {"full": [], "residual": []}  # per robot: (len(node_counts),)
-    calibration_s, calibration_runs, steady = [], 0, []
+    calibration_s, calibration_runs, before, chord_by_iteration = [], 0, [], []
     for r, robot_seed in enumerate(robots):
         env = gym.make(OMNI_DRIVE, robot_seed=robot_seed)
         try:
+            # Quick: the two of the four that bracket the test speed.
+            speeds = default_calibration_speeds(env, 4)[1:3] if quick else (
+                default_calibration_speeds(env, 4))
             copy = make_calibration_env(env)
             start = time.perf_counter()
             try:
-                calibration = calibrate_drive(copy, n_calibration, iterations=iterations)
+                calibrations = calibrate_speeds(copy, speeds, n_calibration, iterations)
+                calibration_s.append(time.perf_counter() - start)
+                body = (None if quick else
+                        calibrate_drive(copy, n_calibration, TEST_SPEED, 2, measure="body"))
             finally:
                 copy.close()
-            calibration_s.append(time.perf_counter() - start)
-            calibration_runs = calibration.runs
-            first = calibration.measured[0]
-            angle_error = np.degrees(np.abs(np.remainder(
-                np.arctan2(first[:, 1], first[:, 0]) - calibration.directions + np.pi,
-                2 * np.pi) - np.pi))
-            steady.append((angle_error.mean(), np.degrees(np.abs(first[:, 2])).mean()))
+            calibration_runs = sum(c.runs for c in calibrations)
+            # What the nominal command did (iteration 0) at the speeds bracketing the test's.
+            first = np.concatenate([c.measured[0] for c in calibrations])
+            angle_error = np.arctan2(first[:, 1], first[:, 0]) - np.concatenate(
+                [c.directions for c in calibrations])
+            angle_error = np.remainder(angle_error + np.pi, 2 * np.pi) - np.pi
+            before.append((_mean_abs_deg(angle_error), _mean_abs_deg(first[:, 2]),
+                           _mean_abs_deg(np.concatenate([c.circle_errors[0]
+                                                         for c in calibrations]))))
+            chord_by_iteration.append([_mean_abs_deg(np.concatenate(
+                [c.circle_errors[i] for c in calibrations])) for i in range(iterations)])
             agents = {
                 "naive": NaiveDriveAgent(env),
-                "som": SOMDriveAgent(env, calibration=calibration),
+                "som": SOMDriveAgent(env, calibration=calibrations),
+                "som_filtered": SOMDriveAgent(env, calibration=calibrations, heading="filtered"),
                 "naive_filtered": NaiveDriveAgent(env, heading="filtered"),
-                "som_camera": SOMDriveAgent(env, calibration=calibration, heading="camera"),
-                "som_open_loop": SOMDriveAgent(env, calibration=calibration, heading="start"),
             }
+            if body is not None:
+                agents["som_body"] = SOMDriveAgent(env, calibration=body, heading="filtered")
             for name in variants:
                 d, s, c = _drift_curve(env, agents[name], directions, TEST_SPEED, r)
                 drift[name].append(d)
                 signed[name].append(s)
                 circle[name].append(c)
+            for v in other_speeds:
+                for name in ("naive", "som"):
+                    at_speed[(v, name)].append(
+                        _drift_curve(env, agents[name], directions, v, r)[0])
             sweep_agent = agents["som"]
             robot = env.unwrapped.config.robot
             for labels, series in max_by_nodes.items():
                 row = []
                 for n in node_counts:
-                    sweep_agent.compensator = SlipCompensator.fit(calibration, robot, n, labels)
+                    sweep_agent.compensator = SpeedScheduledCompensator.fit(calibrations, robot,
+                                                                            n, labels)
                     row.append(_drift_curve(env, sweep_agent, directions, TEST_SPEED, r)[0].max())
                 series.append(row)
         finally:
@@ -177,7 +203,7 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     ax.plot(directions_deg, signed["naive"][0], "o-", color="#c04030",
             label="naive: inverse kinematics, camera heading")
     ax.plot(directions_deg, signed["som"][0], "s-", color="#3060d0",
-            label="som: 32-node map, filtered heading")
+            label="som: 32-node maps (1 m circle calibration), open loop")
     ax.axhline(0.0, color="black", lw=0.6)
     ax.set_xlabel("commanded direction phi (deg)")
     ax.set_ylabel("signed drift (deg)")
@@ -185,8 +211,8 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     ax.legend(fontsize=7)
     ax = axes[1]
     styles = {"naive": ("o-", "#c04030"), "som": ("s-", "#3060d0"),
-              "naive_filtered": ("^--", "#d08020"), "som_camera": ("v--", "#40a040"),
-              "som_open_loop": ("x:", "#808080")}
+              "naive_filtered": ("^--", "#d08020"), "som_filtered": ("v--", "#40a040"),
+              "som_body": ("x:", "#808080")}
     for name in variants:
         marker, colour = styles[name]
         ax.plot(directions_deg, np.mean(drift[name], axis=0), marker, color=colour,
@@ -222,7 +248,7 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     circle_mean = {v: np.mean(circle[v]) for v in ("naive", "som")}
     circle_ratio = (circle_mean["naive"] / circle_mean["som"] if circle_mean["som"] > 0
                     else float("inf"))
-    steady_arr = np.array(steady)
+    before_arr = np.array(before)
     where = (f"{len(robots)} held-out robots x {len(directions)} held-out directions, "
              f"{TEST_SPEED} m/s")
     rows = [
@@ -232,14 +258,26 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
             f"{circle_ratio:.1f}x ({circle_mean['naive']:.2f} / {circle_mean['som']:.2f} deg)",
             "5x (Fig. 11 vs Fig. 6; Fig. 5's measurement)", where),
         Row("mean drift_deg, naive (camera heading)", f"{mean['naive']:.2f} deg", "", where),
-        Row("mean drift_deg, som (32 nodes, filtered heading)", f"{mean['som']:.2f} deg", "",
-            where),
+        Row("mean drift_deg, som (32-node maps at 4 speeds, circle calibration, open loop)",
+            f"{mean['som']:.2f} deg", "", where + "; the test speed lies between two "
+            "calibration speeds"),
         Row("max drift over directions, naive / som", f"{peak['naive']:.2f} / {peak['som']:.2f}"
             " deg", "about 15 / 3.5 deg (Figs. 6, 11)", "mean over robots of the per-robot max"),
     ]
+    notes = {"som_filtered": "the same maps, filtered camera heading",
+             "som_body": "steady body-velocity calibration at 0.75 m/s, filtered camera heading "
+                         "(the previous default)",
+             "naive_filtered": "the naive agent with the filtered heading"}
     for name in variants[2:]:
-        rows.append(Row(f"ablation: mean drift_deg, {name}", f"{mean[name]:.2f} deg", "",
-                        "separates the map from the heading filter"))
+        rows.append(Row(f"ablation: mean drift_deg, {name}",
+                        f"{mean[name]:.2f} deg (circle {np.mean(circle[name]):.2f} deg)", "",
+                        notes[name]))
+    for v in other_speeds:
+        values = {name: float(np.mean(at_speed[(v, name)])) for name in ("naive", "som")}
+        rows.append(Row(f"drift reduction at {v} m/s (mean drift_deg naive / som)",
+                        f"{values['naive'] / values['som']:.1f}x ({values['naive']:.2f} / "
+                        f"{values['som']:.2f} deg)", "",
+                        f"{len(robots)} robots x {len(directions)} directions"))
     for labels in ("full", "residual"):
         values = np.mean(max_by_nodes[labels], axis=0)
         rows.append(Row(f"max drift against neurons, {labels} labels",
@@ -249,11 +287,15 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
                         "deg; 180 = the two labels of a 2-node map cancel, no motion"
                         if labels == "full" else "deg; the nominal part is added exactly"))
     rows += [
-        Row("steady drift before compensation (calibration, nominal command)",
-            f"{steady_arr[:, 0].mean():.2f} deg direction, {steady_arr[:, 1].mean():.2f} deg/s "
-            "rotation", "up to about 15 deg (Fig. 6)",
-            "camera fit once at speed; what a static map can cancel"),
-        Row("calibration cost per robot", f"{calibration_runs} runs of 3 s, "
+        Row("drift before compensation (calibration, nominal command)",
+            f"{before_arr[:, 0].mean():.2f} deg at speed, {before_arr[:, 1].mean():.2f} deg/s "
+            f"rotation, {before_arr[:, 2].mean():.2f} deg at the circle",
+            "up to about 15 deg (Fig. 6)", "camera; mean over calibration speeds and directions"),
+        Row("calibration: mean absolute circle error per iteration",
+            ", ".join(f"{v:.2f}" for v in np.mean(chord_by_iteration, axis=0)) + " deg", "",
+            "camera; iteration 0 drives the nominal command"),
+        Row("calibration cost per robot (the som agent's maps)", f"{calibration_runs} runs "
+            "of 3 s, "
             f"{np.mean(calibration_s):.1f} s wall", "",
             "shared CPU, noisy timing" if not quick else "quick settings"),
     ]

@@ -3,21 +3,24 @@
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
 import mavsoccer.envs  # noqa: F401
-from mavsoccer.baselines import make_agent
+from mavsoccer.baselines import make_agent, som_calibration
 from mavsoccer.baselines.naive import NaiveDriveAgent
 from mavsoccer.baselines.som import (
     DriveCalibration,
     SlipCompensator,
     SOMDriveAgent,
+    SpeedScheduledCompensator,
     calibrate_drive,
     fit_body_velocity,
 )
+from mavsoccer.baselines.som_calibration import CalibrationRun, _circle_measurement
 from mavsoccer.envs.soccer.drive import RobotConfig
 
 
@@ -105,7 +108,99 @@ def test_calibration_of_an_ideal_robot_finds_the_nominal_kinematics():
     assert np.all(np.abs(np.remainder(angle + 180, 360) - 180) < 0.3)
     assert np.all(np.abs(measured[:, 2]) < math.radians(0.3))  # rad/s: no turning
     assert np.allclose(np.hypot(*measured[:, :2].T), np.hypot(*desired.T), rtol=0.03)
-    assert calibration.runs == 6
+    # The chapter's 1 m circle: an ideal robot crosses it where it was sent.
+    assert np.all(np.abs(np.degrees(calibration.circle_errors[0])) < 0.3)
+    assert calibration.runs == 6 and calibration.measure == "circle"
+
+
+def test_circle_measurement_of_a_known_track():
+    """A straight track at 7 deg, commanded 30 deg, at rest until the command arrives (0.1 s),
+    then at constant speed: the chord error is -23 deg and the lever, the mean time of the path
+    after the command, half the time to the crossing."""
+    times = np.arange(0.0, 3.0, 1 / 30)
+    delay, speed, angle = 0.1, 0.75, math.radians(7.0)
+    s = speed * np.maximum(times - delay, 0.0)
+    poses = np.stack([0.4 + s * math.cos(angle), -0.2 + s * math.sin(angle),
+                      np.zeros_like(times)], axis=1)
+    error, lever = _circle_measurement(times, poses, math.radians(30.0), 1.0, delay)
+    assert math.degrees(error) == pytest.approx(-23.0, abs=1e-9)
+    assert lever == pytest.approx(0.5 * (1.0 / speed), abs=0.02)
+    with pytest.raises(ValueError, match="never crossed"):
+        _circle_measurement(times, poses, 0.0, 5.0, delay)
+
+
+def test_circle_calibration_loop_converges_on_a_robot_with_a_repeatable_start(monkeypatch):
+    """A model robot (in place of the env's runs): its steady motion turns the command by a
+    drift b and rotates at the command's omega plus a bias w0, which turns the chord by
+    omega x lever; its start adds c0 to the chord, and the chord turns k times as far as the
+    command (the start's transient changes with the direction). The chapter's two stages,
+    corrected together with the coupling and the secant estimate of k, cancel the rotation
+    and the chord in two steps (the model is linear); without the secant the chord is still
+    off by c0 (1 - k)^2 after them."""
+    b, w0, c0, k, lever, speed = math.radians(4.0), 0.08, math.radians(-2.0), 1.6, 0.8, 0.75
+    seen = []
+
+    def model_run(env, command, direction_body, run_speed, seed):
+        aim_error = math.remainder(math.atan2(command[1], command[0]) - direction_body,
+                                   2 * math.pi)
+        rate = command[2] + w0
+        aim = direction_body + aim_error + b
+        body = np.append(math.hypot(*command[:2]) * np.array([math.cos(aim), math.sin(aim)]),
+                         rate)
+        seen.append(command.copy())
+        return CalibrationRun(body, k * aim_error + c0 + rate * lever, 1.0, lever)
+
+    monkeypatch.setattr(som_calibration, "drive_and_measure", model_run)
+    env = SimpleNamespace(unwrapped=SimpleNamespace(speed_range=(0.5, 1.0)))
+    calibration = som_calibration.calibrate_drive(env, n_directions=3, speed=speed,
+                                                  iterations=3)
+    errors = np.abs(calibration.circle_errors)
+    assert errors[0].min() > math.radians(1.0)
+    assert np.all(errors[2] < 1e-9), np.degrees(errors)
+    assert np.allclose(calibration.measured[1:, :, 2], 0.0, atol=1e-12)  # stage 1 in one step
+    assert np.allclose(np.hypot(*calibration.commands[:, :2].T), speed * np.ones(3))
+    no_secant = c0 * (1 - k) ** 2
+    assert abs(no_secant) > math.radians(0.5)  # what a fixed step would leave
+    with pytest.raises(ValueError, match="measure"):
+        som_calibration.calibrate_drive(env, n_directions=3, measure="chord")
+
+
+def test_circle_calibration_cancels_a_real_robots_drift_at_the_circle():
+    env = gym.make("mavsoccer/OmniDrive-v0", robot_seed=21)
+    try:
+        calibration = calibrate_drive(env, n_directions=4, speed=0.75, iterations=3)
+    finally:
+        env.close()
+    errors = np.degrees(np.abs(calibration.circle_errors))
+    rotation = np.degrees(np.abs(calibration.measured[:, :, 2]))
+    assert errors[0].mean() > 1.0  # the nominal command drifts
+    assert errors[-1].mean() < 0.25 * errors[0].mean(), errors
+    assert rotation[-1].mean() < 0.5 * rotation[0].mean(), rotation
+
+
+def test_speed_scheduled_compensator_interpolates_between_calibration_speeds():
+    robot = RobotConfig()
+    directions = np.arange(12) * (2 * np.pi / 12)
+    unit = np.stack([np.cos(directions), np.sin(directions), np.zeros(12)], axis=1)
+    slow = DriveCalibration(directions, 0.5, 0.5 * unit @ np.diag([1.1, 1.0, 1.0]),
+                            np.zeros((1, 12, 3)), 12)
+    fast = DriveCalibration(directions, 1.0, 1.0 * unit @ np.diag([1.0, 1.2, 1.0]),
+                            np.zeros((1, 12, 3)), 12)
+    scheduled = SpeedScheduledCompensator.fit([fast, slow], robot, 16)  # sorted by speed
+    assert list(scheduled.speeds) == [0.5, 1.0]
+    one = {c.speed: SlipCompensator.fit(c, robot, 16) for c in (slow, fast)}
+    phi = math.radians(33.0)
+    assert np.allclose(scheduled.wheel_factors(phi, 0.75),
+                       0.5 * (one[0.5].wheel_factors(phi) + one[1.0].wheel_factors(phi)))
+    assert np.allclose(scheduled.wheel_factors(phi, 0.2), one[0.5].wheel_factors(phi))
+    assert np.allclose(scheduled.wheel_factors(phi, 1.0), one[1.0].wheel_factors(phi))
+    assert np.allclose(scheduled.wheel_factors(phi, 2.0), one[1.0].wheel_factors(phi))
+    assert np.allclose(scheduled.body_command(phi + 0.4, 0.6, 0.3, 0.4),
+                       (scheduled.wheel_factors(phi, 0.6) * 0.6
+                        + np.array([0.0, 0.0, 0.3]) @ one[0.5]._body_to_wheels)
+                       @ one[0.5]._wheels_to_body)
+    with pytest.raises(ValueError):
+        scheduled.body_command(float("nan"), 0.5, 0.0, 0.0)
 
 
 def test_som_agent_needs_a_fixed_robot():
@@ -119,16 +214,18 @@ def test_som_agent_needs_a_fixed_robot():
 
 def test_som_reduces_drift_against_naive_on_held_out_directions(play):
     """Two robots not used in development; directions 18 k + 5 deg, never calibrated (the
-    calibration drives k 20 deg here); the registered agent's mapping and heading filter."""
+    calibration drives k 20 deg here), at the calibration's 0.75 m/s; the registered agent's
+    measurement and open-loop heading. (Measured: naive 1.69, som 0.90 deg; the open-loop map
+    needs its directions close together: with 12 directions and 3 iterations som is 1.30.)"""
     naive_drift, som_drift = [], []
     for robot_seed in (21, 22):
         env = gym.make("mavsoccer/OmniDrive-v0", robot_seed=robot_seed)
         try:
-            som = SOMDriveAgent(env, n_directions=18, iterations=1)
-            assert som.calibration.runs == 18
+            som = SOMDriveAgent(env, n_directions=18, iterations=2, calibration_speeds=(0.75,))
+            assert [c.runs for c in som.calibrations] == [36]
             naive = NaiveDriveAgent(env)
             for k, phi in enumerate(np.deg2rad([5.0, 95.0, 185.0, 275.0])):
-                options = {"direction": phi, "speed": 1.0}
+                options = {"direction": phi, "speed": 0.75}
                 naive_drift.append(play(env, naive, 100 + k, options)["drift_deg"])
                 som_drift.append(play(env, som, 100 + k, options)["drift_deg"])
         finally:
@@ -145,5 +242,20 @@ def test_registered_som_agent_acts_in_the_action_space():
         agent.reset(0)
         action = agent.act(obs, {k: v for k, v in info.items() if k != "truth"})
         assert env.action_space.contains(action)
+    finally:
+        env.close()
+
+
+def test_agents_for_one_robot_share_one_calibration_and_bad_settings_raise():
+    env = gym.make("mavsoccer/OmniDrive-v0", robot_seed=3)
+    try:
+        settings = {"n_directions": 3, "iterations": 1, "calibration_speeds": (0.5, 1.0)}
+        first, second = SOMDriveAgent(env, **settings), SOMDriveAgent(env, **settings)
+        assert first.calibrations is second.calibrations  # the same runs, driven once
+        assert [c.speed for c in first.calibrations] == [0.5, 1.0]
+        with pytest.raises(ValueError, match="measure"):
+            SOMDriveAgent(env, measure="chord")
+        with pytest.raises(ValueError, match="increasing"):
+            SOMDriveAgent(env, n_directions=3, iterations=1, calibration_speeds=(1.0, 0.5))
     finally:
         env.close()
