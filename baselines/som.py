@@ -395,10 +395,16 @@ class SOMDriveAgent:
     direction through the start's slip and heading jump, which repeat run after run on one robot;
     a robot that then drives open loop repeats them too. A camera heading sees the jump and
     rotates the command a second time, so it goes with ``measure="body"`` (the steady drift in
-    the robot frame), the previous default: on held-out robots 201-202 at 0.75 m/s, mean
-    ``drift_deg`` 0.67 (body, filtered) against 0.54 (circle at 0.6 and 0.9 m/s, open loop), the
-    1 m circle 0.77 against 0.36 deg (naive: 2.43 / 2.08 deg). The cost: 4 x 36 x 3 = 432
-    calibration runs of 3 s (the body default was 72), remembered per process (``_calibrations``).
+    the robot frame; the previous default: ``measure="body", heading="filtered",
+    calibration_speeds=(0.75,), iterations=2``). Measured: in ``mavsoccer reproduce
+    som-drift`` (held-out robots and directions, 0.75 m/s) the defaults cut mean ``drift_deg``
+    3.3x (the previous default 2.8x) and the 1 m circle 3.6x (1.7x); on the leaderboard's
+    OmniDrive task (robot 0, speeds 0.3-1.2 m/s, seeds 1000000-1000049) they are level with
+    the previous default on ``drift_deg`` (IQM 0.490 against 0.485 deg, paired difference
+    -0.04 [-0.15, 0.13]; naive 1.954) and better on the mean circle drift (0.52 against
+    0.98 deg): open loop gains at low speeds and loses above about 1 m/s, where the start
+    slips longest. The cost: 4 x 36 x 3 = 432 calibration runs of 3 s (the previous default:
+    72), remembered per process (``_calibrations``).
 
     ``calibration`` (a ``DriveCalibration`` or a sequence of them, for this robot) skips the
     calibration runs, e.g. to compare maps of several sizes on one calibration. Calibration

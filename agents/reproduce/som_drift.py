@@ -6,31 +6,49 @@ and found the maximum drift falling with the number of neurons (Fig. 10, powers 
 256) and a five-fold reduction with 32 neurons (Fig. 11).
 
 Here, in ``OmniDrive-v0``: for each held-out robot (variation seeds never used while the method
-or the world's drift model was developed or tuned: development used seeds 0-4, 11 and 101-106)
-the ``som`` agent calibrates its map on that robot (``baselines.som.calibrate_drive``: 36
-directions, k 10 deg, two runs each) and both agents drive 20 held-out directions (18 k + 5
-deg: none is a calibration direction) at the calibration's 0.75 m/s from rest for the
-episode's 3 s. Drift is the env's ``drift_deg`` (mean absolute angle between the commanded
-direction and the true motion per frame, the start included); the signed curves use the same
-frames (truth, for analysis only). A second row uses the chapter's own measurement, the env's
-``circle_drift_deg`` (where the robot crosses a 1 m circle around its start, Sect. 2.2,
-Fig. 5). Ablations separate the map from the heading filter the ``som`` agent uses: the naive
-agent with the same filter, the map with the raw camera heading, and the map open loop (start
-heading).
+or the world's drift model was developed or tuned: development used seeds 0-4, 11 and 101-106;
+robots 201 and 202 chose between calibration variants) the ``som`` agent calibrates its maps on
+that robot as the chapter measured (``baselines.som_calibration``, ``measure="circle"``): open
+loop from rest, the rotation rate at speed cancelled (stage 1) and the chord from the start to
+the 1 m circle aimed at the commanded direction (stage 2), 36 directions (k 10 deg), three runs
+each, at four speeds over the task's range (0.3, 0.6, 0.9, 1.2 m/s; one 32-node map per speed,
+interpolated in speed); it then drives open loop (start heading), as the chapter's robots
+drove their map. Both agents drive 20 held-out directions (18 k + 5 deg: none is a calibration
+direction) at 0.75 m/s (between two calibration speeds) from rest for the episode's 3 s. Drift
+is the env's ``drift_deg`` (mean absolute angle between the commanded direction and the true
+motion per frame, the start included); the signed curves use the same frames (truth, for
+analysis only). A second row uses the chapter's own measurement, the env's ``circle_drift_deg``
+(where the robot crosses a 1 m circle around its start, Sect. 2.2, Fig. 5). Ablations: the same
+maps with the filtered camera heading (which sees the start's heading jump the maps already
+aim through), the previous default (``measure="body"``: the steady body velocity in the robot
+frame, at 0.75 m/s, two runs, with the filtered heading), and the naive agent with the filter.
+Rows at 0.4 and 1.1 m/s show the speed dependence.
 
-Why the reduction stays below the chapter's 5x (measured on these robots, directions and seeds,
-naive / som mean drift): the firmware ramp (``RobotConfig.max_acceleration`` 4 m/s^2) is above
-the robot's traction limit, so every start slips and the heading jumps during the ramp; the
-filtered heading catches up about 10 frames later, and a static map over phi cannot cancel
-that. Over the steady part alone (frames after ``baselines.som``'s settling time) the map cuts
-``drift_deg`` 3.7x, and the chord from there to the end 4.7x; the chapter's 1 m circle, which
-includes the start, 1.7x. With the ramp at 3.5 / 3 / 2 m/s^2 (a world change, every agent
-alike) ``drift_deg`` falls 3.3x / 4.0x / 4.8x and the 1 m circle 2.1x / 3.1x / 5.1x, but a
-gentler ramp changes every start and stop: at 3 m/s^2, on one of three go-to seeds the naive
-go-to controller overshot 1.5 cm under the chapter's latency and 8.6 cm without it (the
-stopping problem of Fig. 13 gone), the MLP go-to agent's mean overshoot was 0.11 m against
-the naive 0.18 m (not cut to a third), and robot 2's stage-2 drift at 0.5 m/s varied by only
-0.2 deg (std) over phi (tests/baselines/test_naive_drive_goto.py, test_latency_agents.py,
+Measured (6 robots x 20 directions, naive / som mean ``drift_deg``): 2.25 / 0.69 deg, 3.3x;
+the 1 m circle 1.80 / 0.50 deg, 3.6x; the previous default 0.80 deg (2.8x) and 1.07 deg at the
+circle (1.7x); the same maps with the filtered heading 2.02 deg. Max drift against neurons
+falls from 8.0 (4) and 2.8 (8) to 1.6 (32) and 1.2 deg (64 and more). At 0.4 m/s the maps cut
+``drift_deg`` 7.4x, at 1.1 m/s 1.6x.
+
+Why the reduction stays below the chapter's 5x: the firmware ramp (``RobotConfig.
+max_acceleration`` 4 m/s^2) is above the robot's traction limit, so every start slips and the
+heading jumps during the ramp. The circle calibration aims through that transient, which
+repeats on one robot, but (i) the open-loop robot integrates what is left of its rotation rate
+(the camera fit's noise, about 0.4 deg/s per run, and what three runs leave: the mean circle
+error over the calibration was 5.06, 1.99, 0.79 deg after 0, 1, 2 corrections), (ii) the
+transient changes quickly with the direction (on robot 21 the chord turned 1.4-1.8 times as far
+as the command), so the map's 10 deg steps leave interpolation error (72 directions instead of
+36: 4.5x instead of 4.2x on robots 201-202, 10 directions, an earlier step rule), and (iii)
+faster starts slip longer and repeat less (1.6x at 1.1 m/s). With a camera heading instead (the
+previous default) the heading jump is caught about 10 frames late: over the steady part alone
+that map cut ``drift_deg`` 3.7x, the 1 m circle only 1.7x. With the ramp at 3.5 / 3 / 2 m/s^2
+(a world change, every agent alike, measured with the previous default) ``drift_deg`` fell 3.3x
+/ 4.0x / 4.8x and the 1 m circle 2.1x / 3.1x / 5.1x, but a gentler ramp changes every start and
+stop: at 3 m/s^2, on one of three go-to seeds the naive go-to controller overshot 1.5 cm under
+the chapter's latency and 8.6 cm without it (the stopping problem of Fig. 13 gone), the MLP go-
+to agent's mean overshoot was 0.11 m against the naive 0.18 m (not cut to a third), and robot
+2's stage-2 drift at 0.5 m/s varied by only 0.2 deg (std) over phi
+(tests/baselines/test_naive_drive_goto.py, test_latency_agents.py,
 tests/envs/soccer/test_world_drift.py fail), so the ramp stays at 4 m/s^2.
 """
 
