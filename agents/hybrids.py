@@ -245,12 +245,14 @@ class ResidualWrapper(gym.Wrapper):
 
 
 class ResidualAgent:
-    """A trained residual policy on its base agent, as a leaderboard player."""
+    """A trained residual policy on its base agent, as a leaderboard player (``base_agent``:
+    an already built base instead of the spec's default one)."""
 
-    def __init__(self, env: gym.Env, name: str, policy_act: Callable[[np.ndarray], np.ndarray]):
+    def __init__(self, env: gym.Env, name: str, policy_act: Callable[[np.ndarray], np.ndarray],
+                 base_agent: Any | None = None):
         if name not in HYBRIDS:
             raise ValueError(f"unknown hybrid {name!r}; known: {', '.join(sorted(HYBRIDS))}")
-        self.core = ResidualCore(env, HYBRIDS[name])
+        self.core = ResidualCore(env, HYBRIDS[name], base_agent)
         self._policy_act = policy_act
 
     def reset(self, seed: int | None = None) -> None:

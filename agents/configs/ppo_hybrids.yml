@@ -43,21 +43,26 @@ mavsoccer/OmniDrive-v0:
 
 # residual_odometry: a bounded correction (0.6 m/s, 0.6 rad/s) of the odometry go-to
 # controller, on the env's reward plus minus 1/60 per frame outside the tolerance and minus 10
-# per metre of overshoot (hybrids.GoToSettleShaping).
+# per metre of overshoot (hybrids.GoToSettleShaping). A first run with exploration noise e^-1
+# (0.22 m/s at the residual's scale) and 512-step rollouts showed no gain in its deterministic
+# validation over 100k steps (1.98 throughout); this one explores less and updates more often.
+# Its 300k steps (13 min) on 40 validation seeds against odometry_goto: settle time IQM 1.59 s
+# against 1.65 s (paired mean +0.26 s [-0.06, +0.73]: two runs never settled), final error
+# 1.9 cm against 0.95 cm: not better, so not in the zoo.
 mavsoccer/OmniGoTo-v0:
-  n_timesteps: !!float 5e5
+  n_timesteps: !!float 3e5
   policy: MlpPolicy
   n_envs: 4
   normalize: {norm_obs: true, norm_reward: true}
-  n_steps: 512
+  n_steps: 256
   batch_size: 256
   n_epochs: 10
-  gamma: 0.99
+  gamma: 0.98
   gae_lambda: 0.95
   learning_rate: !!float 3e-4
   ent_coef: 0.0
   clip_range: 0.2
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.6)"
 
 # residual_ga: a bounded sidestep (0.6 m/s, 0.3 rad/s) on the GA planner's way-point follower,
 # on the env's reward plus minus 1 per new contact (hybrids.NavigateCollisionShaping).

@@ -91,13 +91,21 @@ def _soccer_trace(env, agent, seed, steps=60):
     return np.array(trace)
 
 
+# The som base with a small calibration (one speed, 8 directions, one run each): the default
+# one drives 432 calibration runs, which this equality does not need.
+CHEAP_BASE = {"residual_som": {"n_directions": 8, "iterations": 1,
+                               "calibration_speeds": (0.75,)}}
+
+
 @pytest.mark.parametrize("name", ["residual_som", "residual_odometry", "residual_ga"])
 def test_zero_residual_drives_exactly_as_the_soccer_baseline(name):
     spec = HYBRIDS[name]
     env = gym.make(spec.env_id)
-    hybrid = ResidualAgent(env, name, lambda obs: np.zeros(3, np.float32))
+    kwargs = CHEAP_BASE.get(name, {})
+    hybrid = ResidualAgent(env, name, lambda obs: np.zeros(3, np.float32),
+                           base_agent=make_agent(spec.base, env, **kwargs))
     with_hybrid = _soccer_trace(env, hybrid, seed=1_000_003)
-    alone = _soccer_trace(env, make_agent(spec.base, env), seed=1_000_003)
+    alone = _soccer_trace(env, make_agent(spec.base, env, **kwargs), seed=1_000_003)
     assert len(alone) > 10
     np.testing.assert_array_equal(with_hybrid, alone)
 
