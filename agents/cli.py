@@ -141,8 +141,15 @@ def _cmd_train(args: argparse.Namespace) -> int:
     inputs.check_count(args.checkpoint_every, "--checkpoint-every")
     inputs.check_count(args.stop_after, "--stop-after")
     # Refuses a bad config, an unknown hybrid, or a run folder that cannot be resumed.
-    resolve_run(args.env_id, args.algo, args.config, args.timesteps, args.seed, args.runs_dir,
-                args.protocol, args.resume, args.hybrid)
+    config, *_ = resolve_run(args.env_id, args.algo, args.config, args.timesteps, args.seed,
+                             args.runs_dir, args.protocol, args.resume, args.hybrid)
+    n_games = None
+    if config.selfplay:
+        from mavsoccer.agents.selfplay import SelfPlayConfig
+
+        n_games = SelfPlayConfig.from_dict(config.selfplay).n_games
+    env_actors = inputs.check_env_actors(args.env_actors, args.ray, args.seeds is not None,
+                                         n_games)
     inputs.check_output_dir(args.resume or args.runs_dir,
                             "--resume" if args.resume else "--runs-dir")
     if args.seeds is not None:
@@ -162,7 +169,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
     result = train(args.env_id, args.algo, config_path=args.config, timesteps=args.timesteps,
                    seed=args.seed, runs_dir=args.runs_dir, progress=not args.no_progress,
                    protocol_path=args.protocol, resume=args.resume, hybrid=args.hybrid,
-                   checkpoint_every=args.checkpoint_every, stop_after=args.stop_after)
+                   checkpoint_every=args.checkpoint_every, stop_after=args.stop_after,
+                   env_actors=env_actors, ray_address=args.ray)
     print(f"trained {result.timesteps} steps in {result.wall_time_s:.0f} s -> {result.checkpoint}")
     return 0
 
@@ -351,8 +359,12 @@ def build_parser() -> argparse.ArgumentParser:
                     "STEPS timesteps, checkpointed; continue it with --resume")
     tr.add_argument("--no-progress", action="store_true")
     tr.add_argument("--seeds", help="several seeds as Ray Tune trials, e.g. 0-4 or 0,2,5")
-    tr.add_argument("--ray", metavar="ADDRESS", help="with --seeds: 'auto' or a cluster "
-                    "address (default: a local Ray)")
+    tr.add_argument("--ray", nargs="?", const="local", metavar="ADDRESS",
+                    help="'auto' or a cluster address; no value starts a local Ray. With "
+                    "--seeds: where the seeds' trials run; without: the 5v5 self-play's games "
+                    "run in Ray actors (same results as local games)")
+    tr.add_argument("--env-actors", type=int, metavar="K", help="with --ray, self-play: the "
+                    "games in K actors (default: one per game; at most selfplay n_games)")
     tr.set_defaults(func=_cmd_train)
 
     tu = sub.add_parser("tune", help="search hyper-parameters with Ray Tune and Optuna, "

@@ -19,6 +19,7 @@ from typing import Any
 __all__ = [
     "accepted_env_kwargs",
     "check_count",
+    "check_env_actors",
     "check_env_kwargs",
     "check_output_dir",
     "check_output_file",
@@ -35,6 +36,36 @@ def check_count(value: int | None, flag: str, minimum: int = 1) -> None:
     """A count (episodes, matches, workers, timesteps) must be at least ``minimum``."""
     if value is not None and value < minimum:
         raise ValueError(f"{flag} must be >= {minimum}, got {value}")
+
+
+def check_env_actors(env_actors: int | None, ray: str | None, seeds: bool,
+                     n_games: int | None) -> int | None:
+    """``mavsoccer train``'s ``--ray`` and ``--env-actors``; returns the number of env actors
+    (``None``: local envs). With ``--seeds``, ``--ray`` is where the seeds' Tune trials run and
+    ``--env-actors`` is refused; without, ``--ray`` puts a self-play run's ``n_games`` games
+    (``None``: not a self-play run) in Ray actors, one per game unless ``--env-actors`` says
+    how many (1 .. ``n_games``)."""
+    if env_actors is None and ray is None:
+        return None
+    if seeds:
+        if env_actors is not None:
+            raise ValueError("--env-actors: not with --seeds (each seed is a Ray Tune trial "
+                             "with its own local envs)")
+        return None
+    if ray is None:
+        raise ValueError("--env-actors needs --ray [ADDRESS], the Ray the actors run on")
+    if n_games is None:
+        raise ValueError("--ray without --seeds puts the 5v5 self-play games in Ray actors; "
+                         "this run trains through RL Zoo3 (--seeds spreads seeds over Ray)")
+    check_count(env_actors, "--env-actors")
+    if env_actors is not None and env_actors > n_games:
+        raise ValueError(f"--env-actors {env_actors}: the run has {n_games} games (selfplay "
+                         f"n_games), at most one actor per game")
+    import importlib.util
+
+    if importlib.util.find_spec("ray") is None:
+        raise ValueError('--ray: Ray is not installed (pip install "mavsoccer[ray]")')
+    return n_games if env_actors is None else env_actors
 
 
 def check_seed(seed: int | None, flag: str = "--seed", span: int = 1) -> None:

@@ -4,8 +4,8 @@ Each actor holds an ordinary VecEnv — a ``DummyVecEnv`` of its share of the en
 any VecEnv a factory builds (the 5v5 ``TeamVecEnv``) — and steps it where it lives; the learner
 sends one message per actor and step, with the actions of all that actor's envs, and gets one
 back with their observations, rewards, dones and infos. For 5v5 self-play a factory builds a
-``TeamVecEnv`` with its own opponent pool in each actor, and ``apply`` hands every pool the
-learner's new snapshots. The actor's VecEnv does the auto-reset
+group of the run's games with its own opponent pool in each actor (``selfplay_games.py``), and
+``apply`` hands every pool the learner's new snapshots. The actor's VecEnv does the auto-reset
 and writes ``terminal_observation`` exactly as it would locally, so for the same seeds a
 ``RayVecEnv`` gives the very arrays a local ``DummyVecEnv`` gives (``seed(s)`` gives actor ``k``
 the seeds ``s + offset_k + i`` that a local VecEnv would give its envs).
@@ -93,12 +93,16 @@ class RayVecEnv(VecEnv):
 
     ``ray_address``: joins that cluster if Ray is not initialised yet (``None``: a local Ray).
     ``actor_options``: passed to ``ray.remote`` (e.g. ``{"num_cpus": 1}``, the default).
+    ``seed_offsets``: ``seed(s)`` gives actor ``k`` the seed ``s + offset_k`` (its first row), as
+    a local VecEnv seeds its envs; ``False`` gives every actor ``s`` itself, for VecEnvs that
+    spread a seed over their rows on their own (the self-play games, ``selfplay_games.py``).
     """
 
     def __init__(self, env_fns: Sequence[Callable[[], Any]] | None = None,
                  envs_per_actor: int = 4, ray_address: str | None = None,
                  actor_options: dict[str, Any] | None = None,
-                 vec_env_fns: Sequence[Callable[[], VecEnv]] | None = None) -> None:
+                 vec_env_fns: Sequence[Callable[[], VecEnv]] | None = None,
+                 seed_offsets: bool = True) -> None:
         import ray
 
         if (env_fns is None) == (vec_env_fns is None):
@@ -132,12 +136,14 @@ class RayVecEnv(VecEnv):
         self.offsets = np.concatenate([[0], np.cumsum(self.sizes)]).astype(int)
         super().__init__(int(self.offsets[-1]), spaces[0][0], spaces[0][1])
         self._pending: list | None = None
+        self.seed_offsets = seed_offsets
         self.closed = False
 
     # -- the VecEnv API ------------------------------------------------------------------------
     def seed(self, seed: int | None = None) -> list:
+        offsets = self.offsets[:-1] if self.seed_offsets else np.zeros(len(self.actors), int)
         calls = [actor.seed.remote(None if seed is None else seed + int(offset))
-                 for actor, offset in zip(self.actors, self.offsets[:-1], strict=True)]
+                 for actor, offset in zip(self.actors, offsets, strict=True)]
         return [s for part in self._ray.get(calls) for s in part]
 
     def set_options(self, options: Any = None) -> None:

@@ -3,12 +3,15 @@
 The recipe, top to bottom:
 
 1. the games: ``OmniSoccer5v5-v0`` envs seen through ``TeamVecEnv`` — one VecEnv row per robot of
-   the learning team, the side swapped every match;
+   the learning team, the side swapped every match — in this process, or split over K Ray
+   actors (``env_actors``, ``mavsoccer train ... --ray [ADDRESS] --env-actors K``) with the same
+   matches, hence the same learned weights (``selfplay_games.py``);
 2. the opponents: an ``OpponentPool`` that serves the warm-up opponent (the scripted team by
    default) until ``warmup_timesteps``, then, for every new match, the anchor opponent (the
    warm-up one unless ``anchor_opponent`` names another) with probability ``anchor_prob`` or
    else one of the last ``pool_size`` frozen snapshots of the learner (``snapshot_every``
-   timesteps apart);
+   timesteps apart); the pool lives with the games, and the learner sends it each snapshot's
+   weights;
 3. PPO on top, with VecNormalize as configured; the snapshots carry the normaliser statistics of
    their moment, so that a past self sees the world as it did then;
 4. evaluation: every ``eval_freq`` timesteps, ``eval_matches`` matches from each side against
@@ -23,15 +26,15 @@ The ``selfplay`` section of ``agents/configs/protocol.yml`` holds the knobs of s
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass, fields
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from mavsoccer.agents.checkpoints import ObservationNormalizer
-from mavsoccer.agents.evaluate import VALIDATION_SEED_BASE, make_env
+from mavsoccer.agents.evaluate import VALIDATION_SEED_BASE
 from mavsoccer.agents.recipe import (
     ProgressBar,
     TrainConfig,
@@ -51,7 +54,7 @@ from mavsoccer.agents.resume import (
     stage_wall_time,
 )
 
-__all__ = ["FrozenPolicy", "OpponentPool", "SelfPlayConfig", "train_team"]
+__all__ = ["FrozenPolicy", "OpponentPool", "SelfPlayConfig", "SnapshotOpponent", "train_team"]
 
 
 @dataclass(frozen=True)
@@ -90,12 +93,56 @@ class FrozenPolicy:
         self.deterministic = deterministic
         self.label = label
 
-    def __call__(self, observations: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+    def actions(self, observations: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """The snapshot's actions; a stochastic one draws its noise from ``rng`` (its match's),
+        never from torch's global generator, which is the learner's own in a local run: a
+        match played here or in a Ray actor then draws the same actions, and the learner the
+        same samples."""
         obs = observations.astype(np.float32)
         if self.normalizer is not None:
             obs = self.normalizer(obs)
-        action, _ = self.policy.predict(obs, deterministic=self.deterministic)
-        return action
+        if self.deterministic:
+            action, _ = self.policy.predict(obs, deterministic=True)
+            return action
+        return sample_actions(self.policy, obs, rng)
+
+
+def sample_actions(policy: Any, observations: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """What ``policy.predict(observations, deterministic=False)`` draws for a diagonal Gaussian
+    policy (mean + std * N(0, 1), clipped to the action space, as SB3's ``predict`` clips), with
+    the normal draws from ``rng``."""
+    import torch
+    from stable_baselines3.common.distributions import DiagGaussianDistribution
+
+    with torch.no_grad():
+        obs, _ = policy.obs_to_tensor(observations)
+        distribution = policy.get_distribution(obs)
+    if not isinstance(distribution, DiagGaussianDistribution):
+        raise ValueError(f"stochastic snapshots need a diagonal Gaussian policy, got "
+                         f"{type(distribution).__name__}; set deterministic_snapshots: true")
+    mean = distribution.distribution.mean.numpy()
+    std = distribution.distribution.stddev.numpy()
+    action = mean + std * rng.standard_normal(mean.shape).astype(mean.dtype)
+    return np.clip(action, policy.action_space.low, policy.action_space.high)
+
+
+class SnapshotOpponent:
+    """One match of a snapshot: the env seeds it at reset (``reset(seed)``), so each match has
+    its own noise stream, whichever game or process plays it."""
+
+    def __init__(self, snapshot: FrozenPolicy) -> None:
+        self.snapshot = snapshot
+        self.rng = np.random.default_rng(0)
+
+    @property
+    def label(self) -> str:
+        return self.snapshot.label
+
+    def reset(self, seed: int | None = None) -> None:
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, observations: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        return self.snapshot.actions(observations, self.rng)
 
 
 class OpponentPool:
@@ -122,8 +169,8 @@ class OpponentPool:
         elif not self.snapshots or rng.random() < self.config.anchor_prob:
             choice, label = _for_game(self.anchor, game), self.anchor_label
         else:
-            choice = self.snapshots[int(rng.integers(len(self.snapshots)))]
-            label = choice.label
+            snapshot = self.snapshots[int(rng.integers(len(self.snapshots)))]
+            choice, label = SnapshotOpponent(snapshot), snapshot.label
         self.served[label] = self.served.get(label, 0) + 1
         return choice
 
@@ -164,41 +211,34 @@ def _evaluate_against(model: Any, normalizer: ObservationNormalizer | None, oppo
     return float(np.mean(diffs))
 
 
-def _pool_state(pool: OpponentPool, folder: Path) -> dict[str, Any]:
-    """The pool as ``state.json`` records it: each snapshot's weights are in their own file,
-    named by its label, written once and never overwritten (a kill while saving leaves the
-    previous state's files intact)."""
+def _pool_state(snapshots: list[Any], served: dict[str, int], timesteps: int,
+                folder: Path) -> dict[str, Any]:
+    """The pool as ``state.json`` records it (``snapshots``: ``selfplay_games.Snapshot``s): each
+    snapshot's weights are in their own file, named by its label, written once and never
+    overwritten (a kill while saving leaves the previous state's files intact)."""
     import torch
 
-    snapshots = []
-    for snap in pool.snapshots:
+    records = []
+    for snap in snapshots:
         name = "pool_" + snap.label.replace("@", "_") + ".pth"
         if not (folder / name).is_file():
             tmp = folder / (name + ".tmp")
-            torch.save(snap.policy.state_dict(), tmp)
+            torch.save(snap.weights, tmp)
             tmp.replace(folder / name)
-        snapshots.append({"label": snap.label, "file": name,
-                          "deterministic": snap.deterministic,
-                          "normalizer": snap.normalizer.to_json() if snap.normalizer else None})
-    return {"snapshots": snapshots, "served": dict(pool.served), "timesteps": pool.timesteps}
+        records.append({"label": snap.label, "file": name, "deterministic": snap.deterministic,
+                        "normalizer": snap.normalizer})
+    return {"snapshots": records, "served": dict(served), "timesteps": int(timesteps)}
 
 
-def _restore_pool(pool: OpponentPool, policy: Any, folder: Path, state: dict[str, Any]) -> None:
-    """Snapshots (weights loaded with ``weights_only=True``), counts and clock of a saved pool;
-    ``policy`` is a policy of the same architecture to copy."""
+def _load_snapshots(folder: Path, state: dict[str, Any]) -> list[Any]:
+    """The snapshots of a saved pool (weights loaded with ``weights_only=True``)."""
     import torch
 
-    pool.snapshots = []
-    for snap in state["snapshots"]:
-        frozen = copy.deepcopy(policy)
-        frozen.load_state_dict(torch.load(folder / snap["file"], weights_only=True))
-        frozen.set_training_mode(False)
-        normalizer = snap.get("normalizer")
-        pool.add(FrozenPolicy(frozen, ObservationNormalizer.from_json(normalizer)
-                              if normalizer else None, bool(snap["deterministic"]),
-                              snap["label"]))
-    pool.served = {k: int(v) for k, v in state["served"].items()}
-    pool.timesteps = int(state["timesteps"])
+    from mavsoccer.agents.selfplay_games import Snapshot
+
+    return [Snapshot(snap["label"], torch.load(folder / snap["file"], weights_only=True),
+                     snap.get("normalizer"), bool(snap["deterministic"]))
+            for snap in state["snapshots"]]
 
 
 def _drop_stale_snapshots(folder: Path, pool_state: dict[str, Any]) -> None:
@@ -208,53 +248,106 @@ def _drop_stale_snapshots(folder: Path, pool_state: dict[str, Any]) -> None:
             path.unlink()
 
 
+def _games_env(config: TrainConfig, sp: SelfPlayConfig, seed: int, env_actors: int | None,
+               ray_address: str | None) -> Any:
+    """The games as one local ``SelfPlayGames``, or (``env_actors`` K) K groups of them in K Ray
+    actors: the same matches either way (``selfplay_games.py``)."""
+    from mavsoccer.agents.selfplay_games import SelfPlayGames, game_groups
+
+    make = [partial(SelfPlayGames, config.env_id, dict(config.env_kwargs), sp, seed, n, first,
+                    sp.n_games) for first, n in game_groups(sp.n_games, env_actors or 1)]
+    if env_actors is None:
+        return make[0]()
+    from mavsoccer.agents.ray_vec_env import RayVecEnv
+
+    # Every actor is seeded with the run's seed: its games key their streams by their index in
+    # the run, not by row offsets.
+    address = None if ray_address in (None, "", "local") else ray_address
+    return RayVecEnv(vec_env_fns=make, ray_address=address, seed_offsets=False)
+
+
+def _sum_counts(parts: list[dict[str, int]]) -> dict[str, int]:
+    total: dict[str, int] = {}
+    for part in parts:
+        for key, value in part.items():
+            total[key] = total.get(key, 0) + int(value)
+    return total
+
+
 def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs"),
                progress: bool = True, run_dir: Path | None = None,
                state: dict[str, Any] | None = None,
                checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
-               stop_after: int | None = None) -> TrainResult:
+               stop_after: int | None = None, env_actors: int | None = None,
+               ray_address: str | None = None) -> TrainResult:
     """Self-play PPO for the 5v5 team: ``mavsoccer train OmniSoccer5v5-v0 --algo ppo``.
 
     ``state`` (``resume.load_state``) continues the run in ``run_dir`` from its checkpoint:
     weights, optimizer, VecNormalize, timestep count, the opponent pool with its snapshots, the
     snapshot and evaluation clocks and the learning curve so far.
+
+    ``env_actors`` K puts the games in K Ray actors (``ray_address``: ``"auto"`` or a cluster's
+    address; ``None`` or ``"local"``: the running Ray, else a local one started and stopped
+    here); the run learns what it learns with local games for the same seed.
     """
     import torch
-    from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    from mavsoccer.agents.team_vec_env import TeamVecEnv
 
     if config.algo != "ppo":
         raise ValueError(f"self-play is set up for ppo, got {config.algo!r}")
     sp = SelfPlayConfig.from_dict(config.selfplay)
+    if env_actors is not None:
+        from mavsoccer.agents.selfplay_games import game_groups
+
+        game_groups(sp.n_games, env_actors)  # refuses more actors than games, before Ray starts
     torch.set_num_threads(1)
     if run_dir is None:
         run_dir = Path(runs_dir) / config.env_id.split("/")[-1] / config.algo / str(seed)
     run_dir.mkdir(parents=True, exist_ok=True)
+    started_ray = False
+    if env_actors is not None:
+        import ray
+
+        started_ray = not ray.is_initialized()
+    venv = _games_env(config, sp, seed, env_actors, ray_address)
+    try:
+        return _train_on(venv, config, sp, seed, run_dir, progress, state, checkpoint_every,
+                         stop_after)
+    finally:
+        venv.close()
+        if started_ray:
+            import ray
+
+            ray.shutdown()
+
+
+def _train_on(venv: Any, config: TrainConfig, sp: SelfPlayConfig, seed: int, run_dir: Path,
+              progress: bool, state: dict[str, Any] | None, checkpoint_every: int,
+              stop_after: int | None) -> TrainResult:
+    """``train_team`` on the games ``venv`` (a ``SelfPlayGames`` or a ``RayVecEnv`` of them)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from mavsoccer.agents.selfplay_games import on_games, snapshot_of
 
     env_kwargs = dict(config.env_kwargs)
-
-    def make_team_env(side: str):
-        return make_env(config.env_id, opponent="idle", team=side, **env_kwargs)
-
-    pools: list[OpponentPool] = []  # filled below: the opponents are built on the games' envs
-    venv = TeamVecEnv(make_team_env, sp.n_games, lambda rng, game: pools[0].sample(rng, game),
-                      seed=seed)
-    # One warm-up and one anchor team per game, built on that game's env: the scripted team
-    # keeps per-match state (camera tracks, pose histories, plans) that two games must not share.
-    games = [venv.games[g]["blue"] for g in range(sp.n_games)]
-    warmup = [team_opponent(sp.warmup_opponent, env) for env in games]
-    anchor = None
-    if sp.anchor_opponent not in (None, sp.warmup_opponent):
-        anchor = [team_opponent(sp.anchor_opponent, env) for env in games]
-    pool = OpponentPool(sp, warmup, anchor)
-    pools.append(pool)
+    robots = venv.num_envs // sp.n_games
     train_env = VecNormalize(venv, **config.normalize) if config.normalize else venv
     model = make_model(config, train_env, seed, tensorboard_log=str(run_dir / "tensorboard"))
+    on_games(venv, "install_policy", type(model.policy),
+             model.policy._get_constructor_parameters())
+    snapshots: list[Any] = []  # the learner's copy of the pool, what state.json records
+    served_before: dict[str, int] = {}  # opponents served in the run's earlier stages
 
     def current_normalizer() -> ObservationNormalizer | None:
         return observation_normalizer(train_env)
+
+    def add_snapshot(snapshot: Any) -> None:
+        on_games(venv, "add_snapshot", snapshot)
+        snapshots.append(snapshot)
+        del snapshots[: -sp.pool_size]
+
+    def served() -> dict[str, int]:
+        return _sum_counts([served_before, *on_games(venv, "served")])
 
     curve: list[tuple[int, float]] = []
 
@@ -265,12 +358,11 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
             self.next_eval = config.eval_freq
 
         def _on_step(self) -> bool:
-            pool.timesteps = self.num_timesteps
+            # The games count the pool's timesteps themselves (selfplay_games.py).
             if self.num_timesteps >= self.next_snapshot:
-                frozen = copy.deepcopy(model.policy)
-                frozen.set_training_mode(False)
-                pool.add(FrozenPolicy(frozen, current_normalizer(), sp.deterministic_snapshots,
-                                      f"self@{self.num_timesteps}"))
+                add_snapshot(snapshot_of(model.policy, current_normalizer(),
+                                         sp.deterministic_snapshots,
+                                         f"self@{self.num_timesteps}"))
                 self.next_snapshot += sp.snapshot_every
             if self.num_timesteps >= self.next_eval:
                 diff = _evaluate_against(model, current_normalizer(), sp.eval_opponent,
@@ -286,7 +378,10 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
     if state is not None:
         saved_pool.update(state["pool"])
         restore_model(model, run_dir, state)
-        _restore_pool(pool, model.policy, folder, state["pool"])
+        for snapshot in _load_snapshots(folder, state["pool"]):
+            add_snapshot(snapshot)
+        served_before.update({k: int(v) for k, v in state["pool"]["served"].items()})
+        on_games(venv, "set_clock", int(model.num_timesteps))
         clocks = state["selfplay"]
         selfplay_cb.next_snapshot = int(clocks["next_snapshot"])
         selfplay_cb.next_eval = int(clocks["next_eval"])
@@ -295,7 +390,7 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
     def extra_save(target: Path) -> None:
         # Snapshot files of neither the state on disk nor the one about to be written go;
         # the rest stay until the next save (a kill in between finds what its state names).
-        fresh = _pool_state(pool, target)
+        fresh = _pool_state(snapshots, served(), int(model.num_timesteps), target)
         if saved_pool:
             _drop_stale_snapshots(target, {"snapshots": saved_pool["snapshots"]
                                            + fresh["snapshots"]})
@@ -321,12 +416,11 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
     if finished:
         saver.save(finished=True)
     _drop_stale_snapshots(folder, saved_pool)
-    extra = {"kind": "team", "robots": venv.robots, "opponents_served": pool.served,
+    extra = {"kind": "team", "robots": robots, "opponents_served": served(),
              "learning_curve": curve, **stage_meta(saver, finished)}
     result = save_run(model, config, seed, run_dir, stage_wall_time(saver), extra_meta=extra,
                       timesteps=saver.saved_timesteps)
     _plot_curve(curve, run_dir / "learning_curve.png", sp)
-    train_env.close()
     return result
 
 

@@ -10,6 +10,14 @@ sampler knows which game it serves). The learning team changes side
 every match (one env per side and game): observations are mirrored, so one policy plays blue and
 yellow alike.
 
+Each game draws from its own streams, children of the run's seed: game ``g`` of a run seeded
+``s`` picks its opponents with ``SeedSequence(s, spawn_key=(g,)).spawn(2)[0]`` and its match
+seeds from the other child (numpy's documented way to split one seed into independent streams,
+"Parallel random number generation"). A game's matches therefore do not depend on which other
+games share its VecEnv: the games of a run may be split over several VecEnvs
+(``first_game``), e.g. over Ray actors (``selfplay_games.py``), and each game plays exactly the
+matches it plays in one local VecEnv.
+
 Unlike SuperSuit's SB3 wrapper, a match that ends on the clock is reported as a truncation
 (``info["TimeLimit.truncated"]``), so PPO bootstraps its value there instead of treating the
 final whistle as a terminal state (SuperSuit's ``MarkovVectorEnv`` reports no truncation).
@@ -38,9 +46,14 @@ class TeamVecEnv(VecEnv):
 
     def __init__(self, make_team_env: Callable[[str], gym.Env], n_games: int,
                  opponent_sampler: Callable[[np.random.Generator, int], TeamPolicy],
-                 seed: int = 0, swap_sides: bool = True) -> None:
+                 seed: int = 0, swap_sides: bool = True, first_game: int = 0) -> None:
+        """``opponent_sampler(rng, game)`` gets this VecEnv's game index (0 .. n_games - 1) and
+        that game's stream; ``first_game``: the run's index of this VecEnv's first game."""
         if n_games < 1:
             raise ValueError(f"n_games must be >= 1, got {n_games}")
+        if first_game < 0:
+            raise ValueError(f"first_game must be >= 0, got {first_game}")
+        self.first_game = int(first_game)
         sides = ("blue", "yellow") if swap_sides else ("blue",)
         self.games = [{side: make_team_env(side) for side in sides} for _ in range(n_games)]
         probe = self.games[0]["blue"].unwrapped
@@ -53,14 +66,23 @@ class TeamVecEnv(VecEnv):
         action_space = spaces.Box(-1.0, 1.0, shape=(self.action_dim,), dtype=np.float32)
         self.opponent_sampler = opponent_sampler
         self.sides = sides
-        self.rng = np.random.default_rng(seed)
-        self.seed_sequence = np.random.SeedSequence(seed)
+        self._seed_streams(seed)
         self.side_index = np.zeros(n_games, dtype=int)
         self.matches_played = np.zeros(n_games, dtype=int)
         super().__init__(n_games * self.robots, observation_space, action_space)
         self._actions: np.ndarray | None = None
         self.episode_returns = np.zeros(self.num_envs)
         self.episode_lengths = np.zeros(self.num_envs, dtype=int)
+
+    def _seed_streams(self, seed: int) -> None:
+        """Per game: a generator for the opponent draws and a SeedSequence for match seeds."""
+        self.rngs: list[np.random.Generator] = []
+        self.match_seeds: list[np.random.SeedSequence] = []
+        for game in range(len(self.games)):
+            root = np.random.SeedSequence(seed, spawn_key=(self.first_game + game,))
+            opponents, matches = root.spawn(2)
+            self.rngs.append(np.random.default_rng(opponents))
+            self.match_seeds.append(matches)
 
     def _env(self, game: int) -> gym.Env:
         return self.games[game][self.sides[self.side_index[game]]]
@@ -73,8 +95,8 @@ class TeamVecEnv(VecEnv):
             self.side_index[game] = (self.side_index[game] + 1) % len(self.sides)
         self.matches_played[game] += 1
         env = self._env(game)
-        env.unwrapped.opponent = self.opponent_sampler(self.rng, game)
-        seed = int(self.seed_sequence.spawn(1)[0].generate_state(1)[0])
+        env.unwrapped.opponent = self.opponent_sampler(self.rngs[game], game)
+        seed = int(self.match_seeds[game].spawn(1)[0].generate_state(1)[0])
         observation, _ = env.reset(seed=seed)
         return observation.reshape(self.robots, self.obs_dim)
 
@@ -151,6 +173,5 @@ class TeamVecEnv(VecEnv):
 
     def seed(self, seed: int | None = None) -> list[int | None]:
         if seed is not None:
-            self.rng = np.random.default_rng(seed)
-            self.seed_sequence = np.random.SeedSequence(seed)
+            self._seed_streams(seed)
         return [seed] * self.num_envs

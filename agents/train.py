@@ -230,14 +230,16 @@ def train(env_id: str, algo: str, config_path: Path | str | None = None,
           progress: bool = True, protocol_path: Path | str | None = None,
           resume: Path | str | None = None, hybrid: str | None = None,
           checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
-          stop_after: int | None = None) -> TrainResult:
+          stop_after: int | None = None, env_actors: int | None = None,
+          ray_address: str | None = None) -> TrainResult:
     """Train ``algo`` on ``env_id`` (``config_path``: a zoo file instead of the shipped one,
     ``protocol_path``: our keys instead of ``protocol.yml``); returns where the run went.
 
     ``hybrid`` names a ``hybrids.HYBRIDS`` spec: the policy learns a residual on its baseline.
     The run checkpoints every ``checkpoint_every`` timesteps (``resume.py``); ``stop_after``
     ends this stage after that many timesteps; ``resume`` continues the run in that folder from
-    its last checkpoint, with its recorded config and seed.
+    its last checkpoint, with its recorded config and seed. ``env_actors`` K (self-play only)
+    puts the 5v5 games in K Ray actors on ``ray_address`` (``selfplay.train_team``).
     """
     import torch
 
@@ -248,7 +250,11 @@ def train(env_id: str, algo: str, config_path: Path | str | None = None,
 
         return train_team(config, seed=seed, runs_dir=Path(runs_dir), progress=progress,
                           run_dir=run_dir, state=state, checkpoint_every=checkpoint_every,
-                          stop_after=stop_after)
+                          stop_after=stop_after, env_actors=env_actors,
+                          ray_address=ray_address)
+    if env_actors is not None:
+        raise ValueError("env_actors puts the 5v5 self-play games in Ray actors; "
+                         f"{config.env_id} trains through RL Zoo3")
 
     torch.set_num_threads(1)  # small MLPs: threads cost more than they give (SB3 migration guide)
     run_dir.mkdir(parents=True, exist_ok=True)

@@ -1,5 +1,5 @@
 """Envs in Ray actors give the arrays local envs give for the same seeds, and SB3 learns on them
-exactly as it does locally."""
+exactly as it does locally (the 5v5 self-play games in actors: test_selfplay_ray.py)."""
 
 from __future__ import annotations
 
@@ -83,26 +83,3 @@ def test_sb3_learns_the_same_weights_on_ray_envs(local_ray):
         venv.close()
     for p, q in zip(*params, strict=True):
         assert torch.equal(p, q)
-
-
-def _team_vec_env():
-    from mavsoccer.agents.evaluate import make_env
-    from mavsoccer.agents.team_vec_env import TeamVecEnv
-
-    def make_team_env(side):
-        return make_env("mavsoccer/OmniSoccer5v5-v0", team=side, match_seconds=0.5)
-
-    return TeamVecEnv(make_team_env, n_games=1, opponent_sampler=lambda rng, game: "random", seed=5)
-
-
-def test_a_5v5_team_vec_env_in_an_actor_matches_the_local_one(local_ray):
-    local = _team_vec_env()
-    remote = RayVecEnv(vec_env_fns=[_team_vec_env])
-    try:
-        assert remote.num_envs == local.num_envs == 5
-        _same(_rollout(local, 20), _rollout(remote, 20))
-        assert remote.apply(lambda venv: venv.matches_played.tolist()) == \
-            [local.matches_played.tolist()]
-    finally:
-        local.close()
-        remote.close()

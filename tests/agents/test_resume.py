@@ -139,16 +139,14 @@ def test_self_play_resumes_its_pool_clocks_and_curve(tmp_path):
     served1 = stage1["pool"]["served"]
 
     # The restored pool holds the snapshot's own weights and normaliser.
-    from mavsoccer.agents.checkpoints import load_checkpoint
-    from mavsoccer.agents.selfplay import OpponentPool, SelfPlayConfig, _restore_pool
+    from mavsoccer.agents.selfplay import _load_snapshots
 
     folder = first.run_dir / RESUME_DIR
-    pool = OpponentPool(SelfPlayConfig(pool_size=2), warmup=None)
-    _restore_pool(pool, load_checkpoint(first.checkpoint).policy, folder, stage1["pool"])
+    [snapshot] = _load_snapshots(folder, stage1["pool"])
     saved = torch.load(folder / "pool_self_640.pth", weights_only=True)
-    restored = pool.snapshots[0].policy.state_dict()
-    assert all(torch.equal(saved[k], restored[k]) for k in saved)
-    assert pool.snapshots[0].normalizer is not None and pool.timesteps == 640
+    assert snapshot.label == "self@640" and set(snapshot.weights) == set(saved)
+    assert all(torch.equal(saved[k], snapshot.weights[k]) for k in saved)
+    assert snapshot.normalizer is not None and stage1["pool"]["timesteps"] == 640
 
     train(SOCCER, "ppo", resume=first.run_dir, progress=False, checkpoint_every=640)
     final = load_state(first.run_dir)
