@@ -26,7 +26,6 @@ The ``selfplay`` section of ``agents/configs/protocol.yml`` holds the knobs of s
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -53,138 +52,23 @@ from mavsoccer.agents.resume import (
     stage_meta,
     stage_wall_time,
 )
+from mavsoccer.agents.selfplay_games import (
+    FrozenPolicy,
+    OpponentPool,
+    SelfPlayConfig,
+    SelfPlayGames,
+    Snapshot,
+    SnapshotOpponent,
+    game_groups,
+    on_games,
+    sample_actions,
+    snapshot_of,
+    team_opponent,
+)
 
-__all__ = ["FrozenPolicy", "OpponentPool", "SelfPlayConfig", "SnapshotOpponent", "train_team"]
-
-
-@dataclass(frozen=True)
-class SelfPlayConfig:
-    n_games: int = 2
-    warmup_opponent: str = "scripted_team"  # a registered team agent
-    warmup_timesteps: int = 200_000
-    snapshot_every: int = 50_000
-    pool_size: int = 5
-    anchor_prob: float = 0.3  # after warm-up: chance that a match is against the anchor team
-    anchor_opponent: str | None = None  # a registered team agent; None: the warm-up opponent
-    eval_opponent: str = "scripted_team"  # the learning curve's opponent
-    eval_matches: int = 2
-    deterministic_snapshots: bool = False
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> SelfPlayConfig:
-        known = {f.name for f in fields(cls)}
-        unknown = set(data) - known
-        if unknown:
-            raise ValueError(f"unknown selfplay keys {sorted(unknown)}; known: {sorted(known)}")
-        counts = {"n_games", "warmup_timesteps", "snapshot_every", "pool_size", "eval_matches"}
-        config = cls(**{k: int(float(v)) if k in counts else v for k, v in data.items()})
-        if not 0.0 <= config.anchor_prob <= 1.0:
-            raise ValueError(f"anchor_prob must be in [0, 1], got {config.anchor_prob}")
-        return config
-
-
-class FrozenPolicy:
-    """A snapshot of the learner: weights and normaliser frozen at the moment it was taken."""
-
-    def __init__(self, policy: Any, normalizer: ObservationNormalizer | None,
-                 deterministic: bool, label: str) -> None:
-        self.policy = policy
-        self.normalizer = normalizer
-        self.deterministic = deterministic
-        self.label = label
-
-    def actions(self, observations: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """The snapshot's actions; a stochastic one draws its noise from ``rng`` (its match's),
-        never from torch's global generator, which is the learner's own in a local run: a
-        match played here or in a Ray actor then draws the same actions, and the learner the
-        same samples."""
-        obs = observations.astype(np.float32)
-        if self.normalizer is not None:
-            obs = self.normalizer(obs)
-        if self.deterministic:
-            action, _ = self.policy.predict(obs, deterministic=True)
-            return action
-        return sample_actions(self.policy, obs, rng)
-
-
-def sample_actions(policy: Any, observations: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """What ``policy.predict(observations, deterministic=False)`` draws for a diagonal Gaussian
-    policy (mean + std * N(0, 1), clipped to the action space, as SB3's ``predict`` clips), with
-    the normal draws from ``rng``."""
-    import torch
-    from stable_baselines3.common.distributions import DiagGaussianDistribution
-
-    with torch.no_grad():
-        obs, _ = policy.obs_to_tensor(observations)
-        distribution = policy.get_distribution(obs)
-    if not isinstance(distribution, DiagGaussianDistribution):
-        raise ValueError(f"stochastic snapshots need a diagonal Gaussian policy, got "
-                         f"{type(distribution).__name__}; set deterministic_snapshots: true")
-    mean = distribution.distribution.mean.numpy()
-    std = distribution.distribution.stddev.numpy()
-    action = mean + std * rng.standard_normal(mean.shape).astype(mean.dtype)
-    return np.clip(action, policy.action_space.low, policy.action_space.high)
-
-
-class SnapshotOpponent:
-    """One match of a snapshot: the env seeds it at reset (``reset(seed)``), so each match has
-    its own noise stream, whichever game or process plays it."""
-
-    def __init__(self, snapshot: FrozenPolicy) -> None:
-        self.snapshot = snapshot
-        self.rng = np.random.default_rng(0)
-
-    @property
-    def label(self) -> str:
-        return self.snapshot.label
-
-    def reset(self, seed: int | None = None) -> None:
-        self.rng = np.random.default_rng(seed)
-
-    def act(self, observations: np.ndarray, info: dict[str, Any]) -> np.ndarray:
-        return self.snapshot.actions(observations, self.rng)
-
-
-class OpponentPool:
-    """Serves the opponent for every new match (see the module docstring, step 2)."""
-
-    def __init__(self, config: SelfPlayConfig, warmup: Any, anchor: Any | None = None) -> None:
-        self.config = config
-        self.warmup = warmup
-        self.anchor = warmup if anchor is None else anchor
-        self.anchor_label = config.anchor_opponent or config.warmup_opponent
-        self.snapshots: list[FrozenPolicy] = []
-        self.timesteps = 0
-        self.served: dict[str, int] = {}
-
-    def add(self, snapshot: FrozenPolicy) -> None:
-        self.snapshots.append(snapshot)
-        del self.snapshots[: -self.config.pool_size]
-
-    def sample(self, rng: np.random.Generator, game: int = 0) -> Any:
-        """The opponent of the next match of ``game``. The warm-up and anchor teams may be given
-        as one instance per game (a team agent with a memory serves one game at a time)."""
-        if self.timesteps < self.config.warmup_timesteps:
-            choice, label = _for_game(self.warmup, game), self.config.warmup_opponent
-        elif not self.snapshots or rng.random() < self.config.anchor_prob:
-            choice, label = _for_game(self.anchor, game), self.anchor_label
-        else:
-            snapshot = self.snapshots[int(rng.integers(len(self.snapshots)))]
-            choice, label = SnapshotOpponent(snapshot), snapshot.label
-        self.served[label] = self.served.get(label, 0) + 1
-        return choice
-
-
-def _for_game(team: Any, game: int) -> Any:
-    return team[game] if isinstance(team, (list, tuple)) else team
-
-
-def team_opponent(name: str, env: Any) -> Any:
-    """The registered team agent ``name``, built on ``env`` (an ``OmniSoccer5v5-v0`` env: the
-    opponent sees the same layout and spaces, mirrored), as a 5v5 env's opponent."""
-    from mavsoccer.baselines import AsOpponent, make_agent
-
-    return AsOpponent(make_agent(name, env))
+# The pool and its opponents live with the games (selfplay_games.py); named here as before.
+__all__ = ["FrozenPolicy", "OpponentPool", "SelfPlayConfig", "SnapshotOpponent", "sample_actions",
+           "team_opponent", "train_team"]
 
 
 def _evaluate_against(model: Any, normalizer: ObservationNormalizer | None, opponent_name: str,
@@ -230,11 +114,9 @@ def _pool_state(snapshots: list[Any], served: dict[str, int], timesteps: int,
     return {"snapshots": records, "served": dict(served), "timesteps": int(timesteps)}
 
 
-def _load_snapshots(folder: Path, state: dict[str, Any]) -> list[Any]:
+def _load_snapshots(folder: Path, state: dict[str, Any]) -> list[Snapshot]:
     """The snapshots of a saved pool (weights loaded with ``weights_only=True``)."""
     import torch
-
-    from mavsoccer.agents.selfplay_games import Snapshot
 
     return [Snapshot(snap["label"], torch.load(folder / snap["file"], weights_only=True),
                      snap.get("normalizer"), bool(snap["deterministic"]))
@@ -252,8 +134,6 @@ def _games_env(config: TrainConfig, sp: SelfPlayConfig, seed: int, env_actors: i
                ray_address: str | None) -> Any:
     """The games as one local ``SelfPlayGames``, or (``env_actors`` K) K groups of them in K Ray
     actors: the same matches either way (``selfplay_games.py``)."""
-    from mavsoccer.agents.selfplay_games import SelfPlayGames, game_groups
-
     make = [partial(SelfPlayGames, config.env_id, dict(config.env_kwargs), sp, seed, n, first,
                     sp.n_games) for first, n in game_groups(sp.n_games, env_actors or 1)]
     if env_actors is None:
@@ -296,8 +176,6 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
         raise ValueError(f"self-play is set up for ppo, got {config.algo!r}")
     sp = SelfPlayConfig.from_dict(config.selfplay)
     if env_actors is not None:
-        from mavsoccer.agents.selfplay_games import game_groups
-
         game_groups(sp.n_games, env_actors)  # refuses more actors than games, before Ray starts
     torch.set_num_threads(1)
     if run_dir is None:
@@ -327,15 +205,13 @@ def _train_on(venv: Any, config: TrainConfig, sp: SelfPlayConfig, seed: int, run
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from mavsoccer.agents.selfplay_games import on_games, snapshot_of
-
     env_kwargs = dict(config.env_kwargs)
     robots = venv.num_envs // sp.n_games
     train_env = VecNormalize(venv, **config.normalize) if config.normalize else venv
     model = make_model(config, train_env, seed, tensorboard_log=str(run_dir / "tensorboard"))
     on_games(venv, "install_policy", type(model.policy),
              model.policy._get_constructor_parameters())
-    snapshots: list[Any] = []  # the learner's copy of the pool, what state.json records
+    snapshots: list[Snapshot] = []  # the learner's copy of the pool, what state.json records
     served_before: dict[str, int] = {}  # opponents served in the run's earlier stages
 
     def current_normalizer() -> ObservationNormalizer | None:

@@ -23,7 +23,7 @@ SB3 calls between steps) plays from step ``k + 1`` on, locally and remotely alik
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from functools import partial
 from typing import Any
 
@@ -31,9 +31,140 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvWrapper
 
 from mavsoccer.agents.checkpoints import ObservationNormalizer
-from mavsoccer.agents.selfplay import FrozenPolicy, OpponentPool, SelfPlayConfig, team_opponent
 
-__all__ = ["SelfPlayGames", "Snapshot", "game_groups", "on_games", "snapshot_of"]
+__all__ = ["FrozenPolicy", "OpponentPool", "SelfPlayConfig", "SelfPlayGames", "Snapshot",
+           "SnapshotOpponent", "game_groups", "on_games", "sample_actions", "snapshot_of",
+           "team_opponent"]
+
+
+@dataclass(frozen=True)
+class SelfPlayConfig:
+    n_games: int = 2
+    warmup_opponent: str = "scripted_team"  # a registered team agent
+    warmup_timesteps: int = 200_000
+    snapshot_every: int = 50_000
+    pool_size: int = 5
+    anchor_prob: float = 0.3  # after warm-up: chance that a match is against the anchor team
+    anchor_opponent: str | None = None  # a registered team agent; None: the warm-up opponent
+    eval_opponent: str = "scripted_team"  # the learning curve's opponent
+    eval_matches: int = 2
+    deterministic_snapshots: bool = False
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> SelfPlayConfig:
+        known = {f.name for f in fields(cls)}
+        unknown = set(data) - known
+        if unknown:
+            raise ValueError(f"unknown selfplay keys {sorted(unknown)}; known: {sorted(known)}")
+        counts = {"n_games", "warmup_timesteps", "snapshot_every", "pool_size", "eval_matches"}
+        config = cls(**{k: int(float(v)) if k in counts else v for k, v in data.items()})
+        if not 0.0 <= config.anchor_prob <= 1.0:
+            raise ValueError(f"anchor_prob must be in [0, 1], got {config.anchor_prob}")
+        return config
+
+
+class FrozenPolicy:
+    """A snapshot of the learner: weights and normaliser frozen at the moment it was taken."""
+
+    def __init__(self, policy: Any, normalizer: ObservationNormalizer | None,
+                 deterministic: bool, label: str) -> None:
+        self.policy = policy
+        self.normalizer = normalizer
+        self.deterministic = deterministic
+        self.label = label
+
+    def actions(self, observations: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """The snapshot's actions; a stochastic one draws its noise from ``rng`` (its match's),
+        never from torch's global generator, which is the learner's own in a local run: a
+        match played here or in a Ray actor then draws the same actions, and the learner the
+        same samples."""
+        obs = observations.astype(np.float32)
+        if self.normalizer is not None:
+            obs = self.normalizer(obs)
+        if self.deterministic:
+            action, _ = self.policy.predict(obs, deterministic=True)
+            return action
+        return sample_actions(self.policy, obs, rng)
+
+
+def sample_actions(policy: Any, observations: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """What ``policy.predict(observations, deterministic=False)`` draws for a diagonal Gaussian
+    policy (mean + std * N(0, 1), clipped to the action space, as SB3's ``predict`` clips), with
+    the normal draws from ``rng``."""
+    import torch
+    from stable_baselines3.common.distributions import DiagGaussianDistribution
+
+    with torch.no_grad():
+        obs, _ = policy.obs_to_tensor(observations)
+        distribution = policy.get_distribution(obs)
+    if not isinstance(distribution, DiagGaussianDistribution):
+        raise ValueError(f"stochastic snapshots need a diagonal Gaussian policy, got "
+                         f"{type(distribution).__name__}; set deterministic_snapshots: true")
+    mean = distribution.distribution.mean.numpy()
+    std = distribution.distribution.stddev.numpy()
+    action = mean + std * rng.standard_normal(mean.shape).astype(mean.dtype)
+    return np.clip(action, policy.action_space.low, policy.action_space.high)
+
+
+class SnapshotOpponent:
+    """One match of a snapshot: the env seeds it at reset (``reset(seed)``), so each match has
+    its own noise stream, whichever game or process plays it."""
+
+    def __init__(self, snapshot: FrozenPolicy) -> None:
+        self.snapshot = snapshot
+        self.rng = np.random.default_rng(0)
+
+    @property
+    def label(self) -> str:
+        return self.snapshot.label
+
+    def reset(self, seed: int | None = None) -> None:
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, observations: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        return self.snapshot.actions(observations, self.rng)
+
+
+class OpponentPool:
+    """Serves the opponent for every new match (see the module docstring, step 2)."""
+
+    def __init__(self, config: SelfPlayConfig, warmup: Any, anchor: Any | None = None) -> None:
+        self.config = config
+        self.warmup = warmup
+        self.anchor = warmup if anchor is None else anchor
+        self.anchor_label = config.anchor_opponent or config.warmup_opponent
+        self.snapshots: list[FrozenPolicy] = []
+        self.timesteps = 0
+        self.served: dict[str, int] = {}
+
+    def add(self, snapshot: FrozenPolicy) -> None:
+        self.snapshots.append(snapshot)
+        del self.snapshots[: -self.config.pool_size]
+
+    def sample(self, rng: np.random.Generator, game: int = 0) -> Any:
+        """The opponent of the next match of ``game``. The warm-up and anchor teams may be given
+        as one instance per game (a team agent with a memory serves one game at a time)."""
+        if self.timesteps < self.config.warmup_timesteps:
+            choice, label = _for_game(self.warmup, game), self.config.warmup_opponent
+        elif not self.snapshots or rng.random() < self.config.anchor_prob:
+            choice, label = _for_game(self.anchor, game), self.anchor_label
+        else:
+            snapshot = self.snapshots[int(rng.integers(len(self.snapshots)))]
+            choice, label = SnapshotOpponent(snapshot), snapshot.label
+        self.served[label] = self.served.get(label, 0) + 1
+        return choice
+
+
+def _for_game(team: Any, game: int) -> Any:
+    return team[game] if isinstance(team, (list, tuple)) else team
+
+
+def team_opponent(name: str, env: Any) -> Any:
+    """The registered team agent ``name``, built on ``env`` (an ``OmniSoccer5v5-v0`` env: the
+    opponent sees the same layout and spaces, mirrored), as a 5v5 env's opponent."""
+    from mavsoccer.baselines import AsOpponent, make_agent
+
+    return AsOpponent(make_agent(name, env))
 
 
 @dataclass(frozen=True)
