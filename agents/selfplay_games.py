@@ -9,8 +9,8 @@ small arguments):
 
 - ``install_policy``: the policy's class and constructor arguments (SB3's
   ``_get_constructor_parameters``, what ``BasePolicy.save`` records), once;
-- ``add_snapshot``: a ``Snapshot``, the policy's weights (a torch state dict, a few hundred kB)
-  and the normaliser's statistics as numbers; never a pickled SB3 model;
+- ``add_snapshot``: a ``Snapshot``, the policy's weights (a torch state dict: 0.25 MB for the
+  shipped 128 x 128 net) and the normaliser's statistics as numbers; never a pickled SB3 model;
 - ``set_clock``: the timestep count of a resumed run.
 
 The pool's clock is kept by the games themselves: every step of the run adds the number of rows
