@@ -186,12 +186,14 @@ def train_team(config: TrainConfig, seed: int = 0, runs_dir: Path = Path("runs")
         import ray
 
         started_ray = not ray.is_initialized()
-    venv = _games_env(config, sp, seed, env_actors, ray_address)
+    venv = None
     try:
+        venv = _games_env(config, sp, seed, env_actors, ray_address)
         return _train_on(venv, config, sp, seed, run_dir, progress, state, checkpoint_every,
                          stop_after)
     finally:
-        venv.close()
+        if venv is not None:
+            venv.close()
         if started_ray:
             import ray
 
