@@ -36,6 +36,8 @@ from mavsoccer.envs import MAV_WAYPOINT, OMNI_DRIVE, OMNI_GOTO, OMNI_NAVIGATE
 
 __all__ = [
     "HYBRIDS",
+    "hybrid_spec",
+    "hybrid_wrapper",
     "GoToSettleShaping",
     "NavigateCollisionShaping",
     "ResidualAgent",
@@ -63,6 +65,9 @@ class ResidualSpec:
     shaping: str | None = None
     shaping_weight: float = 0.0
     description: str = ""
+
+    def built_on(self, algo: str) -> str:
+        return f"{algo} residual on {self.base}"
 
 
 def mav_cross_track_shaping(env: Any, info: dict[str, Any]) -> float:
@@ -159,6 +164,29 @@ HYBRIDS: dict[str, ResidualSpec] = {
                      description="PPO residual on the genetic-algorithm path planner"),
     )
 }
+
+
+def hybrid_spec(name: str) -> Any:
+    """The spec of hybrid ``name``: a ``ResidualSpec`` here, or a skill team's
+    (``skill_team.SKILL_TEAMS``: a policy choosing each robot's skill). Unknown: ValueError."""
+    from mavsoccer.agents.skill_team import SKILL_TEAMS
+
+    if name in HYBRIDS:
+        return HYBRIDS[name]
+    if name in SKILL_TEAMS:
+        return SKILL_TEAMS[name]
+    known = ", ".join(sorted([*HYBRIDS, *SKILL_TEAMS]))
+    raise ValueError(f"unknown hybrid {name!r}; known: {known}")
+
+
+def hybrid_wrapper(name: str) -> Callable[[gym.Env], gym.Env]:
+    """The training wrapper of hybrid ``name`` (what RL Zoo3 gets as its ``env_wrapper``)."""
+    from functools import partial
+
+    from mavsoccer.agents.skill_team import SKILL_TEAMS, SkillTeamWrapper
+
+    hybrid_spec(name)
+    return partial(SkillTeamWrapper if name in SKILL_TEAMS else ResidualWrapper, name=name)
 
 
 class ResidualCore:

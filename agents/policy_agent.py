@@ -114,6 +114,11 @@ def checkpoint_agent(env: gym.Env, checkpoint: Checkpoint | Path | str) -> Any:
     """The player of ``checkpoint`` on ``env``: its policy, or its hybrid around the baseline."""
     if not isinstance(checkpoint, Checkpoint):
         checkpoint = load_checkpoint(checkpoint)
-    if checkpoint.meta.get("hybrid"):
+    hybrid = checkpoint.meta.get("hybrid")
+    if hybrid:
+        from mavsoccer.agents.skill_team import SKILL_TEAMS, SkillTeamPlayer
+
+        if hybrid in SKILL_TEAMS:
+            return SkillTeamPlayer(env, checkpoint)
         return HybridPolicyAgent(env, checkpoint)
     return PolicyAgent(env, checkpoint)

@@ -362,9 +362,9 @@ def save_run(model: Any, config: TrainConfig, seed: int, run_dir: Path, wall_tim
     timesteps = int(model.num_timesteps) if timesteps is None else int(timesteps)
     meta = run_metadata(config, seed, timesteps, wall_time_s)
     if config.hybrid:
-        from mavsoccer.agents.hybrids import HYBRIDS
+        from mavsoccer.agents.hybrids import hybrid_spec
 
-        meta.update({"hybrid": config.hybrid, "base": HYBRIDS[config.hybrid].base})
+        meta.update({"hybrid": config.hybrid, "base": hybrid_spec(config.hybrid).base})
     meta.update(extra_meta or {})
     checkpoint = save_checkpoint(model, run_dir / "model.zip", config.algo, config.policy,
                                  config.policy_kwargs, observation_normalizer(model.get_env()),

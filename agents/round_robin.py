@@ -64,9 +64,9 @@ class TeamEntry:
             from mavsoccer.baselines import make_agent
 
             return make_agent(self.source, env)
-        from mavsoccer.agents.policy_agent import PolicyAgent
+        from mavsoccer.agents.policy_agent import checkpoint_agent
 
-        return PolicyAgent(env, self.source)
+        return checkpoint_agent(env, self.source)
 
 
 class _OpponentSeat:

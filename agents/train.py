@@ -33,7 +33,6 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 from dataclasses import replace
-from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -118,11 +117,11 @@ def _experiment(config: TrainConfig, seed: int, run_dir: Path, config_path: Path
 
     wrapper = None
     if config.hybrid:
-        from mavsoccer.agents.hybrids import ResidualWrapper
+        from mavsoccer.agents.hybrids import hybrid_wrapper
 
         # The validation env pays the same shaping: it is the hybrid's training objective, and
         # the shaping pays for what the leaderboard scores (see hybrids.py).
-        wrapper = partial(ResidualWrapper, name=config.hybrid)
+        wrapper = hybrid_wrapper(config.hybrid)
 
     class ProtocolExperiment(ExperimentManager):
         def create_envs(self, n_envs: int, eval_env: bool = False, no_log: bool = False):
@@ -210,14 +209,18 @@ def resolve_run(env_id: str, algo: str, config_path: Path | str | None, timestep
         config = replace(config, n_timesteps=int(timesteps))
     folder = config.algo
     if hybrid:
-        from mavsoccer.agents.hybrids import HYBRIDS
+        from mavsoccer.agents.hybrids import hybrid_spec
+        from mavsoccer.agents.skill_team import SkillTeamSpec
 
-        if hybrid not in HYBRIDS:
-            raise ValueError(f"unknown hybrid {hybrid!r}; known: {', '.join(sorted(HYBRIDS))}")
-        if HYBRIDS[hybrid].env_id != config.env_id:
-            raise ValueError(f"hybrid {hybrid!r} plays {HYBRIDS[hybrid].env_id}, not "
-                             f"{config.env_id}")
-        if config.selfplay:
+        spec = hybrid_spec(hybrid)
+        if spec.env_id != config.env_id:
+            raise ValueError(f"hybrid {hybrid!r} plays {spec.env_id}, not {config.env_id}")
+        if isinstance(spec, SkillTeamSpec):
+            # One policy for the whole team through the skill wrapper: the protocol's 5v5
+            # entry is the self-play team's schedule; the skill team's budget is its spec's.
+            config = replace(config, selfplay={}, eval_freq=spec.eval_freq,
+                             eval_episodes=spec.eval_episodes)
+        elif config.selfplay:
             raise ValueError("hybrids train single-env runs, not the self-play team")
         config = replace(config, hybrid=hybrid)
         folder = f"{config.algo}-{hybrid}"

@@ -57,10 +57,9 @@ def checkpoint_provenance(meta: dict[str, Any]) -> Provenance:
     if meta.get("kind") == "team":
         algo = f"{algo} self-play"
     if meta.get("hybrid"):
-        from mavsoccer.agents.hybrids import HYBRIDS
+        from mavsoccer.agents.hybrids import hybrid_spec
 
-        base = meta.get("base") or HYBRIDS[meta["hybrid"]].base
-        return Provenance("hybrid", f"{algo} residual on {base}")
+        return Provenance("hybrid", hybrid_spec(meta["hybrid"]).built_on(algo))
     return Provenance("learned", algo)
 
 

@@ -54,7 +54,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -68,6 +68,7 @@ from mavsoccer.baselines.navigation import (
     heading_rate,
     stopping_speed,
 )
+from mavsoccer.baselines.online_slip import OnlineSlipMap, fit_track_velocity
 from mavsoccer.baselines.prediction import PoseHistory, command_horizon, make_pose_predictor
 from mavsoccer.baselines.team_planner import (
     BallPlan,
@@ -79,83 +80,20 @@ from mavsoccer.baselines.team_planner import (
 from mavsoccer.envs.soccer.field import BALL_RADIUS
 from mavsoccer.envs.soccer.game import MAX_KICK_SPEED
 
-__all__ = ["OnlineSlipMap", "ScriptedTeamAgent", "TeamConfig", "fit_track_velocity"]
+__all__ = ["OnlineSlipMap", "ScriptedTeamAgent", "TeamConfig", "TeamScene", "fit_track_velocity"]
 
 
-# -- online Kohonen slip map ---------------------------------------------------------------------
-class OnlineSlipMap:
-    """Per-robot Kohonen maps over the travel direction, learnt online from the camera, read out
-    through ``som.SlipCompensator`` (residual labels: the correction to the nominal inverse
-    kinematics, in wheel speeds per m/s, so an untrained map drives the naive command exactly).
+class TeamScene(NamedTuple):
+    """One frame as the team sees it, team frame (attacking +x), at the moment the new command
+    acts: own poses (m, 3) predicted, opponents (m, 2), ball (2,) and its velocity (2,) and the
+    opponents' velocities (m, 2) from the camera tracks; ``time_s`` of the camera report."""
 
-    Sample (a self-supervised inverse model): over a window of ``window`` fresh camera frames
-    in which the robot's commanded world velocity stayed steady, the camera gives the body
-    velocity b that the command c really produced; to travel like b one must send c, so at the
-    direction of b the label is pulled towards (c - b) / |b| (through the nominal kinematics)
-    by the chapter's rule label_j += eta h (y - label_j) (winner h = 1, ring neighbours 0.5),
-    with a constant ``eta`` (online: no schedule to end). The nodes' angles stay at i 360 / n.
-
-    Only the *direction* drift (the chapter's stage 2) is learnt; the rotation it causes (stage
-    1) is left to the heading loop, which closes on every frame: the camera's heading noise
-    (2 deg a frame, the "paper" vision) makes omega over the short steady windows of play far
-    noisier (about 0.25 rad/s over 6 frames) than the rotation drift itself (a few 0.01 rad/s).
-    """
-
-    def __init__(self, robot: Any, n_robots: int, n_nodes: int = 32, eta: float = 0.05,
-                 window: int = 6, min_speed: float = 0.4, max_correction: float = 0.3) -> None:
-        from mavsoccer.baselines.som import SlipCompensator
-
-        if not 0.0 < eta <= 1.0 or window < 3:
-            raise ValueError("eta must lie in (0, 1] and window >= 3")
-        self.robot = robot
-        self.n_robots = int(n_robots)
-        self.eta, self.window = float(eta), int(window)
-        self.min_speed, self.max_correction = float(min_speed), float(max_correction)
-        self.compensators = [SlipCompensator.nominal(robot, n_nodes, labels="residual")
-                             for _ in range(self.n_robots)]
-        self._to_wheels = self.compensators[0]._body_to_wheels
-        self.samples = np.zeros(self.n_robots, dtype=np.int64)
-
-    def forget(self) -> None:
-        """Clear every map (new robots)."""
-        for comp in self.compensators:
-            comp.som.labels[:] = 0.0
-        self.samples[:] = 0
-
-    def body_command(self, robot: int, direction: float, speed: float, omega: float,
-                     heading: float) -> np.ndarray:
-        """``SlipCompensator.body_command`` of robot ``robot``'s map (SI, robot frame)."""
-        return self.compensators[robot].body_command(direction, speed, omega, heading)
-
-    def learn(self, robot: int, command: np.ndarray, measured: np.ndarray) -> bool:
-        """One sample: the steady body command ``command`` (3,) SI produced the camera-measured
-        body velocity ``measured`` (3,). Returns whether it was used."""
-        speed = float(np.hypot(measured[0], measured[1]))
-        if speed < self.min_speed:
-            return False
-        correction = np.zeros(3)
-        correction[0:2] = (np.asarray(command, dtype=float)[0:2] - measured[0:2]) / speed
-        if np.hypot(correction[0], correction[1]) > self.max_correction:
-            return False  # a contact or a wall, not the robot's own drift
-        som = self.compensators[robot].som
-        phi = math.atan2(measured[1], measured[0]) % (2.0 * math.pi)
-        winner = int(np.rint(phi / (2.0 * math.pi) * som.n_nodes)) % som.n_nodes
-        target = correction @ self._to_wheels
-        for offset, h in ((0, 1.0), (-1, 0.5), (1, 0.5)):
-            j = (winner + offset) % som.n_nodes
-            som.labels[j] += self.eta * h * (target - som.labels[j])
-        self.samples[robot] += 1
-        return True
-
-
-def fit_track_velocity(times: np.ndarray, poses: np.ndarray) -> np.ndarray:
-    """Body velocity (vx, vy, omega) of a short camera track (least-squares lines in x, y and
-    the unwrapped heading; the body velocity at the track's middle heading)."""
-    t = times - times.mean()
-    denom = float(t @ t)
-    heading = np.unwrap(poses[:, 2])
-    vx, vy, omega = (t @ poses[:, 0]) / denom, (t @ poses[:, 1]) / denom, (t @ heading) / denom
-    return np.array([*world_to_body((vx, vy), float(heading.mean())), omega])
+    poses: np.ndarray
+    opponents: np.ndarray
+    ball: np.ndarray
+    ball_vel: np.ndarray
+    opponent_vel: np.ndarray
+    time_s: float
 
 
 @dataclass(frozen=True)
@@ -238,6 +176,7 @@ class ScriptedTeamAgent:
         self.paths: list[np.ndarray] = []
         self.last_poses = np.zeros((self.m, 3))
         self.roles: list[str] = []
+        self._scene: TeamScene | None = None
 
     # -- episode ---------------------------------------------------------------------------------
     def reset(self, seed: int | None = None) -> None:
@@ -254,13 +193,19 @@ class ScriptedTeamAgent:
         self._attacking = False
         self._plan = None
         self._world_velocity[:] = 0.0
+        self._scene = None
 
     # -- frames ----------------------------------------------------------------------------------
     def _team_frame(self, team: str) -> tuple[float, float]:
         return (1.0, 0.0) if team == "blue" else (-1.0, math.pi)
 
-    def act(self, observation: Any, info: dict[str, Any]) -> np.ndarray:
-        cfg, m = self.config, self.m
+    def perceive(self, info: dict[str, Any]) -> TeamScene:
+        """What the team knows this frame, in the team frame (updates the pose histories and the
+        camera tracks: once per frame). :meth:`act` perceives on its own; a caller that reads
+        the scene first (``agents/skill_team.py`` chooses skills on it) hands it on unchanged."""
+        if self._scene is not None:
+            return self._scene
+        m = self.m
         sign, turn = self._team_frame(info["team"])
         own = np.asarray(info["own"], dtype=np.int64)
         others = np.ones(2 * m, dtype=bool)
@@ -268,7 +213,6 @@ class ScriptedTeamAgent:
         opp = np.flatnonzero(others)
         vision = info["vision"]
         robots, ages = np.asarray(vision["robots"], dtype=float), vision["robot_age_frames"]
-        vmax, dt, lead = self.robot.max_speed, self.frame_dt, self.command_delay_s
         now = float(vision["time_s"])
         # Own robots: predicted to the moment the new command acts (world frame), then turned.
         poses = np.empty((m, 3))
@@ -284,13 +228,22 @@ class ScriptedTeamAgent:
         # Opponents and ball: their camera tracks carried forward to the moment the new
         # command acts.
         bodies = np.vstack([robots[:, 0:2], np.asarray(vision["ball"], dtype=float)[None]])
-        captured = now - dt * np.append(np.asarray(ages, dtype=float), vision["ball_age_frames"])
+        captured = now - self.frame_dt * np.append(np.asarray(ages, dtype=float),
+                                                   vision["ball_age_frames"])
         self.camera_tracks.push(captured, bodies)
-        tracked, tracked_vel = self.camera_tracks.estimate(now + lead)
-        opp_xy = sign * tracked[opp]
-        ball, ball_vel = sign * tracked[-1], sign * tracked_vel[-1]
+        tracked, tracked_vel = self.camera_tracks.estimate(now + self.command_delay_s)
         lim = np.array([self.field.length / 2 - 0.03, self.field.width / 2 - 0.03])
-        ball = np.clip(ball, -lim, lim)
+        ball = np.clip(sign * tracked[-1], -lim, lim)
+        self._scene = TeamScene(poses, sign * tracked[opp], ball, sign * tracked_vel[-1],
+                                sign * tracked_vel[opp], now)
+        return self._scene
+
+    def act(self, observation: Any, info: dict[str, Any]) -> np.ndarray:
+        cfg, m = self.config, self.m
+        scene = self.perceive(info)
+        self._scene = None
+        poses, opp_xy, ball, ball_vel = scene.poses, scene.opponents, scene.ball, scene.ball_vel
+        vmax, now = self.robot.max_speed, scene.time_s
         self.last_poses = poses
         targets, headings, kicks, dribble, direct = self._roles(poses, opp_xy, ball, ball_vel)
         pushing = np.isfinite(direct[:, 0])
@@ -299,8 +252,7 @@ class ScriptedTeamAgent:
         clearance = np.full((m, 2 * m + 1), cfg.robot_clearance)
         clearance[np.arange(m), np.arange(m)] = 0.0
         clearance[:, -1] = np.where(pushing, 0.0, cfg.ball_clearance)
-        if self._chaser != 0:
-            clearance[0, -1] = 0.0  # the goalkeeper on its line blocks the ball
+        clearance[self._ball_blockers(), -1] = 0.0
         jumped = np.hypot(*(targets - self._targets).T) > cfg.replan_jump_m
         self.planner.restart(jumped)
         self._targets = targets
@@ -332,7 +284,46 @@ class ScriptedTeamAgent:
     def _speed_limit(self, remaining: float) -> float:
         return stopping_speed(remaining, self.config.cruise_speed, self.config.deceleration)
 
+    # -- positions (team frame) -------------------------------------------------------------------
+    def keeper_spot(self, ball: np.ndarray, ball_vel: np.ndarray) -> np.ndarray:
+        """The goalkeeper's spot: on its line, at the ball's predicted crossing."""
+        f = self.field
+        x_goal = -f.length / 2 + self.robot.radius + 0.06
+        y_goal = ball[1] * 0.5
+        if ball_vel[0] < -0.3:
+            y_goal = ball[1] + ball_vel[1] * (x_goal - ball[0]) / ball_vel[0]
+        y_goal = float(np.clip(y_goal, -f.goal_width / 2 + 0.05, f.goal_width / 2 - 0.05))
+        return np.array([x_goal, y_goal])
+
+    def defender_spot(self, ball: np.ndarray, rank: int, n_defenders: int) -> np.ndarray:
+        """Defender ``rank`` of ``n_defenders``: on the line from the own goal to the ball, side
+        by side across it."""
+        own_goal = np.array([-self.field.length / 2, 0.0])
+        line = ball - own_goal
+        line /= max(float(np.hypot(*line)), 1e-9)
+        perpendicular = np.array([-line[1], line[0]])
+        depth = float(np.clip(np.hypot(*(ball - own_goal)) - 0.8, 0.9, 2.0))
+        offset = (rank - (n_defenders - 1) / 2) * 0.45 if n_defenders > 1 else 0.0
+        return own_goal + line * depth + perpendicular * offset
+
+    def support_spot(self, ball: np.ndarray, index: int) -> np.ndarray:
+        """Support on its own wing (by index, so that none crosses the field, or the shot,
+        when the chaser changes), level with the ball, a little behind it when the ball is on
+        that wing."""
+        wing = 1.0 if index % 2 else -1.0
+        x = ball[0] + (0.5 if abs(ball[1] - wing * 1.3) > 0.6 else -0.6)
+        return np.array([min(x, self.field.length / 2 - 1.0), wing * 1.3])
+
     # -- roles -----------------------------------------------------------------------------------
+    def _ball_blockers(self) -> list[int]:
+        """The robots that ignore the ball as an obstacle: the goalkeeper on its line blocks it."""
+        return [0] if self._chaser != 0 else []
+
+    def _chaser_candidates(self, in_box: bool) -> np.ndarray:
+        """The robots that may play the ball: the field players, and the goalkeeper for a slow
+        ball in its box."""
+        return np.arange(self.m) if in_box else np.arange(1, self.m)
+
     def _roles(self, poses: np.ndarray, opponents: np.ndarray, ball: np.ndarray,
                ball_vel: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                               np.ndarray]:
@@ -349,7 +340,6 @@ class ScriptedTeamAgent:
         xy = poses[:, 0:2]
         to_ball = ball - xy
         headings[:] = np.arctan2(to_ball[:, 1], to_ball[:, 0])
-        own_goal = np.array([-half_l, 0.0])
         # The goalkeeper leaves its line only for a slow ball in its box; a fast one it blocks.
         in_box = (ball[0] < -half_l + f.defense_area_depth
                   and abs(ball[1]) < f.defense_area_width / 2
@@ -363,7 +353,7 @@ class ScriptedTeamAgent:
         cost = np.hypot(*(stage - xy).T) + 0.6 * (to_ball @ u < 0.0)
         if self._chaser >= 0:
             cost[self._chaser] -= cfg.chaser_hysteresis_m
-        candidates = np.arange(m) if in_box else np.arange(1, m)
+        candidates = self._chaser_candidates(in_box)
         chaser = int(candidates[np.argmin(cost[candidates])])
         if chaser != self._chaser:
             self._attacking = False
@@ -381,32 +371,16 @@ class ScriptedTeamAgent:
         u = np.array([math.cos(a), math.sin(a)])
         normal = np.array([-u[1], u[0]])
         stage = ball - u * (contact + cfg.behind_m)
-        # Goalkeeper: on its line, at the ball's predicted crossing.
-        x_goal = -half_l + self.robot.radius + 0.06
-        y_goal = ball[1] * 0.5
-        if ball_vel[0] < -0.3:
-            y_goal = ball[1] + ball_vel[1] * (x_goal - ball[0]) / ball_vel[0]
-        y_goal = float(np.clip(y_goal, -f.goal_width / 2 + 0.05, f.goal_width / 2 - 0.05))
-        targets[0] = (x_goal, y_goal)
+        targets[0] = self.keeper_spot(ball, ball_vel)
         # Field players: defenders (lower indices) between the ball and the own goal, support
         # (higher indices) out on the wings, clear of the shot.
         field_players = [i for i in range(1, m) if i != chaser]
         n_def = (m - 1) // 2
-        line = ball - own_goal
-        line /= max(float(np.hypot(*line)), 1e-9)
-        perpendicular = np.array([-line[1], line[0]])
-        depth = float(np.clip(np.hypot(*(ball - own_goal)) - 0.8, 0.9, 2.0))
         for rank, i in enumerate(field_players):
             if i <= n_def:
-                offset = (rank - (n_def - 1) / 2) * 0.45 if n_def > 1 else 0.0
-                targets[i] = own_goal + line * depth + perpendicular * offset
+                targets[i] = self.defender_spot(ball, rank, n_def)
             else:
-                # Each on its own wing (by index, so that none crosses the field, or the
-                # shot, when the chaser changes), level with the ball, a little behind it
-                # when the ball is on that wing.
-                wing = 1.0 if i % 2 else -1.0
-                x = ball[0] + (0.5 if abs(ball[1] - wing * 1.3) > 0.6 else -0.6)
-                targets[i] = (min(x, half_l - 1.0), wing * 1.3)
+                targets[i] = self.support_spot(ball, i)
         # The chaser: to the staging point behind the ball on the plan's line, facing along
         # it; then along the line onto the ball (dribbler on), kicking once aligned. Entering
         # and leaving the attack have hysteresis (the latency makes every decision late).

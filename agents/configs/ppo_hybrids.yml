@@ -80,3 +80,24 @@ mavsoccer/OmniNavigate-v0:
   ent_coef: 0.0
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"
+
+# skill_team (agents/skill_team.py): one policy for the whole team choosing each robot's skill
+# of the scripted team at 5 Hz (a decision = 6 camera frames; a 30 s match = 150 decisions),
+# against scripted_team, on the goals plus 0.05 per metre of ball advance. The deterministic
+# policy starts as the scripted team (SCRIPTED_PRIOR); a match costs about 13 s on one loaded
+# core, so 40k decisions (about 270 matches) fit in an hour.
+mavsoccer/OmniSoccer5v5-v0:
+  n_timesteps: !!float 4e4
+  policy: MlpPolicy
+  n_envs: 1
+  env_kwargs: {match_seconds: 30.0}
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 600
+  batch_size: 150
+  n_epochs: 10
+  gamma: 0.97
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"

@@ -1,0 +1,132 @@
+"""The hybrid skill team: its skills, its 5 Hz decision process and its checkpoint player."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mavsoccer.agents.round_robin import match_env
+from mavsoccer.agents.skill_team import (
+    FRAMES_PER_DECISION,
+    SkillTeamPlayer,
+    SkillTeamWrapper,
+)
+from mavsoccer.baselines import make_agent
+from mavsoccer.baselines.team_skills import KEEP, MARK, SKILLS, SkillTeamAgent
+from mavsoccer.envs import OMNI_SOCCER_5V5
+
+
+def _scripted_env(seconds: float = 2.0):
+    return match_env(lambda env: make_agent("scripted_team", env), "blue", match_seconds=seconds)
+
+
+def _play(agent, env, seed: int, frames: int) -> list[np.ndarray]:
+    obs, info = env.reset(seed=seed)
+    agent.reset(seed=seed)
+    actions = []
+    for _ in range(frames):
+        action = agent.act(obs, info)
+        actions.append(action)
+        obs, _, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            break
+    return actions
+
+
+def test_all_scripted_skills_play_the_scripted_team_exactly() -> None:
+    env = _scripted_env()
+    try:
+        reference = _play(make_agent("scripted_team", env), env, seed=11, frames=45)
+        skilled = _play(SkillTeamAgent(env), env, seed=11, frames=45)
+    finally:
+        env.close()
+    assert len(reference) == len(skilled) == 45
+    for a, b in zip(reference, skilled, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_keep_sends_every_robot_to_the_own_goal_line_and_mark_to_the_opponents() -> None:
+    env = _scripted_env()
+    try:
+        agent = SkillTeamAgent(env, skills=[KEEP] * 5)
+        _play(agent, env, seed=3, frames=2)
+        half_l = env.unwrapped.config.field.length / 2
+        assert np.all(agent._targets[:, 0] < -half_l + 0.4)  # on the own goal line
+        assert agent.roles == ["keep"] * 5
+        agent.set_skills([MARK] * 5)
+        _play(agent, env, seed=3, frames=2)
+        gaps = np.hypot(*(agent._targets[:, None, :] - agent._targets[None, :, :]).T)
+        assert np.all(gaps[~np.eye(5, dtype=bool)] > 0.05)  # five different opponents marked
+    finally:
+        env.close()
+
+
+def test_bad_skills_are_refused() -> None:
+    env = _scripted_env()
+    try:
+        agent = SkillTeamAgent(env)
+        with pytest.raises(ValueError, match="skills must be 5"):
+            agent.set_skills([0, 1, 2])
+        with pytest.raises(ValueError, match="skills must be 5"):
+            agent.set_skills([0, 0, 0, 0, len(SKILLS)])
+    finally:
+        env.close()
+
+
+def _wrapper(seconds: float = 2.0) -> SkillTeamWrapper:
+    import gymnasium as gym
+
+    return SkillTeamWrapper(gym.make(OMNI_SOCCER_5V5, match_seconds=seconds))
+
+
+def test_the_wrapper_decides_at_5_hz_and_a_zero_action_is_the_scripted_team() -> None:
+    env = _wrapper()
+    try:
+        obs, _ = env.reset(seed=5)
+        assert env.observation_space.contains(obs)
+        assert env.action_space.shape == (5 * len(SKILLS),)
+        steps = 0
+        while True:
+            obs, reward, terminated, truncated, info = env.step(np.zeros(30, np.float32))
+            assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
+            steps += 1
+            if terminated or truncated:
+                break
+            assert list(env.agent.skills) == [0] * 5
+        # a 2 s match of 60 frames is 10 decisions of 6 frames
+        assert steps == int(2.0 * 30) // FRAMES_PER_DECISION
+        with pytest.raises(ValueError, match="not finite"):
+            env.reset(seed=5)
+            env.step(np.full(30, np.nan, np.float32))
+    finally:
+        env.close()
+
+
+def test_the_player_of_a_checkpoint_plays_as_trained(tmp_path) -> None:
+    """A skill-team checkpoint loads into the leaderboard's player; with the policy's weights
+    zeroed its deterministic action is 0, so it plays the scripted team exactly."""
+    import torch
+    from stable_baselines3 import PPO
+
+    from mavsoccer.agents.checkpoints import save_checkpoint
+    from mavsoccer.agents.policy_agent import checkpoint_agent
+
+    wrapper = _wrapper()
+    model = PPO("MlpPolicy", wrapper, n_steps=16, batch_size=16, device="cpu")
+    with torch.no_grad():
+        for p in model.policy.action_net.parameters():
+            p.zero_()
+    path = save_checkpoint(model, tmp_path / "model.zip", "ppo", "MlpPolicy", {}, None,
+                           {"env_id": OMNI_SOCCER_5V5, "hybrid": "skill_team",
+                            "base": "scripted_team", "algo": "ppo"})
+    wrapper.close()
+    env = _scripted_env()
+    try:
+        player = checkpoint_agent(env, path)
+        assert isinstance(player, SkillTeamPlayer)
+        reference = _play(make_agent("scripted_team", env), env, seed=2, frames=20)
+        played = _play(player, env, seed=2, frames=20)
+    finally:
+        env.close()
+    for a, b in zip(reference, played, strict=True):
+        np.testing.assert_array_equal(a, b)
