@@ -367,8 +367,10 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--timesteps", type=int, help="override the config's n_timesteps")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--runs-dir", default="runs", help="runs/<env>/<algo>/<seed>/ under here")
-    tr.add_argument("--hybrid", help="train a residual on a baseline (agents/hybrids.py HYBRIDS, "
-                    "e.g. residual_guidance); its run is runs/<env>/<algo>-<hybrid>/<seed>/")
+    tr.add_argument("--hybrid", help="train a hybrid: a residual on a baseline (agents/hybrids.py "
+                    "HYBRIDS, e.g. residual_guidance) or the 5v5 skill_team (a policy choosing "
+                    "each robot's scripted skill at 5 Hz, agents/skill_team.py); its run is "
+                    "runs/<env>/<algo>-<hybrid>/<seed>/")
     tr.add_argument("--resume", metavar="RUN_DIR", help="continue that run from its last "
                     "checkpoint (weights, optimizer, normaliser, timesteps, self-play pool), "
                     "with its recorded config and seed")
