@@ -86,6 +86,11 @@ mavsoccer/OmniNavigate-v0:
 # against scripted_team, on the goals plus 0.05 per metre of ball advance. The deterministic
 # policy starts as the scripted team (SCRIPTED_PRIOR); a match costs about 13 s on one loaded
 # core, so 40k decisions (about 270 matches) fit in an hour.
+# Tried (seed 0, 40,200 decisions, 53 min on a shared core): the stochastic team lost about
+# 0.75 goals a match to scripted_team throughout (no trend over 268 matches); the deterministic
+# policy kept the scripted role in 95.5 % of its robot-decisions and played scripted_team to
+# +0.10 goals a match over 20 matches, 10 a side: level, the hand-built team's own strength.
+# Not shipped. Goals are too sparse a signal for 30 skill scores at this budget.
 mavsoccer/OmniSoccer5v5-v0:
   n_timesteps: !!float 4e4
   policy: MlpPolicy
