@@ -1,4 +1,5 @@
 # RL Zoo3 ppo.yml entry of this run (from agents/configs/ppo.yml); protocol.yml keys: {"eval_freq": 30000, "eval_episodes": 10}
+# run: {"budget_timesteps": 600000, "timesteps": 600064, "wall_time_s": 788.4, "stages": 1, "wall_time_per_stage_s": [788.4], "command": "mavsoccer train OmniDrive-v0 --algo ppo --seed 0 --runs-dir /work/runs --checkpoint-every 100000 --no-progress"}
 mavsoccer/OmniDrive-v0:
   n_timesteps: 600000
   policy: MlpPolicy
