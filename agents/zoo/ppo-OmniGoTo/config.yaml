@@ -1,4 +1,5 @@
 # RL Zoo3 ppo.yml entry of this run (from agents/configs/ppo.yml); protocol.yml keys: {"eval_freq": 50000, "eval_episodes": 10}
+# run: {"budget_timesteps": 600000, "timesteps": 602112, "wall_time_s": 1016.0, "stages": 1, "wall_time_per_stage_s": [1016.0], "command": "mavsoccer train OmniGoTo-v0 --algo ppo --seed 0 --runs-dir /work/runs --checkpoint-every 100000 --no-progress"}
 mavsoccer/OmniGoTo-v0:
   n_timesteps: 600000
   policy: MlpPolicy
