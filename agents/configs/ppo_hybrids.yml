@@ -66,6 +66,10 @@ mavsoccer/OmniGoTo-v0:
 
 # residual_ga: a bounded sidestep (0.6 m/s, 0.3 rad/s) on the GA planner's way-point follower,
 # on the env's reward plus minus 1 per new contact (hybrids.NavigateCollisionShaping).
+# Tried (seed 0, 501,760 steps, 35 min on a shared core; leaderboard's 50 held-out episodes):
+# success 1.00, collisions 0.34 [0.18, 0.54] against ga_navigate's 0.42 [0.20, 0.68]; paired by
+# seed -0.08 [-0.38, +0.22] (not shown), time -0.08 s [-0.21, -0.00]. Not shipped: one seed, and
+# the primary metric's interval holds zero.
 mavsoccer/OmniNavigate-v0:
   n_timesteps: !!float 5e5
   policy: MlpPolicy
