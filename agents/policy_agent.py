@@ -3,7 +3,8 @@
 ``checkpoint_agent`` is what plays a checkpoint: a ``PolicyAgent``, or for a hybrid's checkpoint
 (its metadata names a ``hybrids.HYBRIDS`` spec) the ``ResidualAgent`` around the spec's baseline
 whose residual is the checkpoint's policy (normaliser included) on the observation it was
-trained on, ``ResidualWrapper(env, shaping=False)``'s.
+trained on, ``ResidualWrapper(env, shaping=False)``'s; for a skill team's
+(``skill_team.SKILL_TEAMS``) the ``SkillTeamPlayer``.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 
 from mavsoccer.agents.checkpoints import Checkpoint, load_checkpoint
 
-__all__ = ["HybridPolicyAgent", "PolicyAgent", "checkpoint_agent"]
+__all__ = ["HybridPolicyAgent", "PolicyAgent", "SkillTeamPlayer", "checkpoint_agent"]
 
 
 class PolicyAgent:
@@ -110,13 +111,41 @@ class HybridPolicyAgent:
         return self.residual.act(observation, info)
 
 
+class SkillTeamPlayer:
+    """A skill-team checkpoint as a team agent of ``OmniSoccer5v5-v0`` (either side, or as an
+    opponent): the policy chooses on every sixth frame, the skills act on every frame."""
+
+    def __init__(self, env: gym.Env, checkpoint: Any) -> None:
+        from mavsoccer.agents.skill_team import FRAMES_PER_DECISION, SkillChooser
+        from mavsoccer.baselines.team_skills import SkillTeamAgent
+
+        self.frames_per_decision = FRAMES_PER_DECISION
+        self.agent = SkillTeamAgent(env)
+        self.chooser = SkillChooser(self.agent)
+        self.policy = PolicyAgent(_Spaces(self.chooser.observation_space,
+                                          self.chooser.action_space), checkpoint)
+        self._frame = 0
+
+    def reset(self, seed: int | None = None) -> None:
+        self.agent.reset(seed=seed)
+        self.policy.reset(seed=seed)
+        self._frame = 0
+
+    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        if self._frame % self.frames_per_decision == 0:
+            features = self.chooser.features(self.agent.perceive(info))
+            self.agent.set_skills(self.chooser.skills(self.policy.act(features, {})))
+        self._frame += 1
+        return self.agent.act(observation, info)
+
+
 def checkpoint_agent(env: gym.Env, checkpoint: Checkpoint | Path | str) -> Any:
     """The player of ``checkpoint`` on ``env``: its policy, or its hybrid around the baseline."""
     if not isinstance(checkpoint, Checkpoint):
         checkpoint = load_checkpoint(checkpoint)
     hybrid = checkpoint.meta.get("hybrid")
     if hybrid:
-        from mavsoccer.agents.skill_team import SKILL_TEAMS, SkillTeamPlayer
+        from mavsoccer.agents.skill_team import SKILL_TEAMS
 
         if hybrid in SKILL_TEAMS:
             return SkillTeamPlayer(env, checkpoint)

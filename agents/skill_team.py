@@ -10,7 +10,7 @@ scripted team does. The decision is the options framework's (Sutton, Precup and 
 
 One ``SkillChooser`` turns observations and actions for both the training wrapper
 (``SkillTeamWrapper``, a ``gymnasium.Wrapper`` of ``OmniSoccer5v5-v0`` that RL Zoo3 trains
-through) and the leaderboard player (``SkillTeamPlayer``), so they cannot drift apart.
+through) and the leaderboard player (``policy_agent.SkillTeamPlayer``), so they cannot drift apart.
 
 - **observation** ``Box(-2, 2, (44,))``, team frame (attacking +x): the ball's position (per
   half length and half width) and velocity (per 3 m/s); each own robot's predicted position
@@ -39,7 +39,7 @@ from mavsoccer.baselines.team_skills import SKILLS, SkillTeamAgent
 from mavsoccer.envs import OMNI_SOCCER_5V5
 
 __all__ = ["FRAMES_PER_DECISION", "SCRIPTED_PRIOR", "SKILL_TEAMS", "SkillChooser",
-           "SkillTeamPlayer", "SkillTeamSpec", "SkillTeamWrapper"]
+           "SkillTeamSpec", "SkillTeamWrapper"]
 
 FRAMES_PER_DECISION = 6  # 30 Hz camera frames per choice: 5 Hz
 # Head start of the ``scripted`` skill's score. PPO's Gaussian starts at mean 0 with standard
@@ -151,29 +151,3 @@ class SkillTeamWrapper(gym.Wrapper):
         if self.shaping and self.spec_.ball_progress:
             reward += self.spec_.ball_progress * float(scene.ball[0] - ball_before)
         return self.chooser.features(scene), reward, terminated, truncated, self._info
-
-
-class SkillTeamPlayer:
-    """A skill-team checkpoint as a team agent of ``OmniSoccer5v5-v0`` (either side, or as an
-    opponent): the policy chooses on every sixth frame, the skills act on every frame."""
-
-    def __init__(self, env: gym.Env, checkpoint: Any) -> None:
-        from mavsoccer.agents.policy_agent import PolicyAgent, _Spaces
-
-        self.agent = SkillTeamAgent(env)
-        self.chooser = SkillChooser(self.agent)
-        self.policy = PolicyAgent(_Spaces(self.chooser.observation_space,
-                                          self.chooser.action_space), checkpoint)
-        self._frame = 0
-
-    def reset(self, seed: int | None = None) -> None:
-        self.agent.reset(seed=seed)
-        self.policy.reset(seed=seed)
-        self._frame = 0
-
-    def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
-        if self._frame % FRAMES_PER_DECISION == 0:
-            features = self.chooser.features(self.agent.perceive(info))
-            self.agent.set_skills(self.chooser.skills(self.policy.act(features, {})))
-        self._frame += 1
-        return self.agent.act(observation, info)

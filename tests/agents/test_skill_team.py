@@ -5,12 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from mavsoccer.agents.policy_agent import SkillTeamPlayer
 from mavsoccer.agents.round_robin import match_env
-from mavsoccer.agents.skill_team import (
-    FRAMES_PER_DECISION,
-    SkillTeamPlayer,
-    SkillTeamWrapper,
-)
+from mavsoccer.agents.skill_team import FRAMES_PER_DECISION, SkillTeamWrapper
 from mavsoccer.baselines import make_agent
 from mavsoccer.baselines.team_skills import KEEP, MARK, SKILLS, SkillTeamAgent
 from mavsoccer.envs import OMNI_SOCCER_5V5
