@@ -314,6 +314,12 @@ class ScriptedTeamAgent:
         x = ball[0] + (0.5 if abs(ball[1] - wing * 1.3) > 0.6 else -0.6)
         return np.array([min(x, self.field.length / 2 - 1.0), wing * 1.3])
 
+    def _keep_on_field(self, targets: np.ndarray) -> None:
+        """Clip targets (m, 2) in place to where a robot fits inside the boundary."""
+        f = self.field
+        lo = np.array([f.boundary_half_length, f.boundary_half_width]) - self.robot.radius - 0.03
+        np.clip(targets, -lo, lo, out=targets)
+
     # -- roles -----------------------------------------------------------------------------------
     def _ball_blockers(self) -> list[int]:
         """The robots that ignore the ball as an obstacle: the goalkeeper on its line blocks it."""
@@ -411,8 +417,7 @@ class ScriptedTeamAgent:
                 kicks[chaser] = kick_value
         else:
             targets[chaser] = stage
-        lo = np.array([f.boundary_half_length, f.boundary_half_width]) - self.robot.radius - 0.03
-        np.clip(targets, -lo, lo, out=targets)
+        self._keep_on_field(targets)
         self.roles = ["chaser" if i == chaser else ("keeper" if i == 0 else
                       ("defender" if i <= n_def else "support")) for i in range(m)]
         return targets, headings, kicks, dribble, direct

@@ -109,7 +109,5 @@ class SkillTeamAgent(ScriptedTeamAgent):
                 to_ball = ball - poses[i, 0:2]
                 headings[i] = float(np.arctan2(to_ball[1], to_ball[0]))
                 self.roles[i] = SKILLS[skill] if skill != CHASE else "press"
-        lo = (np.array([self.field.boundary_half_length, self.field.boundary_half_width])
-              - self.robot.radius - 0.03)
-        np.clip(targets, -lo, lo, out=targets)
+        self._keep_on_field(targets)
         return targets, headings, kicks, dribble, direct

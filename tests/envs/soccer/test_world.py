@@ -49,6 +49,14 @@ def _random_play(world: SoccerWorld, seed: int, frames: int):
     return np.array(trace)
 
 
+def _assert_same_state(a: SoccerWorld, b: SoccerWorld) -> None:
+    """Bit for bit: robot poses and velocities, the ball, the encoder ticks."""
+    np.testing.assert_array_equal(a.robot_poses, b.robot_poses)
+    np.testing.assert_array_equal(a.robot_velocities, b.robot_velocities)
+    np.testing.assert_array_equal(a.ball_position, b.ball_position)
+    np.testing.assert_array_equal(a.encoder_ticks, b.encoder_ticks)
+
+
 def _reset(world: SoccerWorld, seed: int) -> None:
     world.reset(np.random.default_rng(seed), line_up_poses(world.field, world.n_per_team),
                 np.array([0.05, -0.02]), np.array([0.4, 0.1]))
@@ -308,10 +316,7 @@ def test_run_substeps_is_step_substeps_without_the_checks():
             dribble = rng.random((4, a.n_robots)) < 0.5
             a.step_substeps(setpoints, kick, dribble)
             b.run_substeps(setpoints.transpose(0, 2, 1), step_requests(kick, dribble))
-        np.testing.assert_array_equal(a.robot_poses, b.robot_poses)
-        np.testing.assert_array_equal(a.robot_velocities, b.robot_velocities)
-        np.testing.assert_array_equal(a.ball_position, b.ball_position)
-        np.testing.assert_array_equal(a.encoder_ticks, b.encoder_ticks)
+        _assert_same_state(a, b)
     finally:
         a.close()
         b.close()
@@ -345,10 +350,7 @@ def test_run_frame_is_step_substeps_without_the_checks_and_copies_alike():
             kicks += a.last_kicker >= 0
         assert kicks > 0
         for world in (b, copied):
-            np.testing.assert_array_equal(a.robot_poses, world.robot_poses)
-            np.testing.assert_array_equal(a.robot_velocities, world.robot_velocities)
-            np.testing.assert_array_equal(a.ball_position, world.ball_position)
-            np.testing.assert_array_equal(a.encoder_ticks, world.encoder_ticks)
+            _assert_same_state(a, world)
     finally:
         a.close()
         b.close()
