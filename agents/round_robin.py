@@ -3,7 +3,7 @@
 A match is one episode of ``OmniSoccer5v5-v0``: the row team controls ``team`` ("blue" or
 "yellow"), the column team is the env's opponent. Every ordered pairing plays ``matches``
 held-out seeds, so each unordered pairing is played from both ends of the field with the same
-seeds. Reported: a cross table of the row team's mean goal difference with a 95 % bootstrap
+seeds; a team with several checkpoints shares those seeds among them (``round_robin_jobs``). Reported: a cross table of the row team's mean goal difference with a 95 % bootstrap
 interval (stratified by side, and by training seed where a team has several checkpoints),
 openskill ordinals and Elo from all matches, and a heat map PNG.
 
@@ -204,15 +204,21 @@ def team_entries(checkpoints: Sequence[Any] = ()) -> list[TeamEntry]:
 
 def round_robin_jobs(teams: Sequence[TeamEntry], n_matches: int, env_kwargs: dict[str, Any],
                      seed_base: int = HELD_OUT_SEED_BASE) -> list[tuple]:
-    """Every unordered pairing of team names, each checkpoint pair, both sides, every seed."""
+    """Every unordered pairing of team names, both sides, ``n_matches`` seeds.
+
+    A team with several checkpoints (training seeds) shares its pairings' seeds among them:
+    seed k is played by checkpoint pair k mod (pairs), from both sides, so a pairing costs the
+    same however many seeds an entry ships and each checkpoint pair is a stratum of about
+    ``n_matches / pairs`` matches a side."""
     names = sorted({t.name for t in teams})
     jobs = []
     for a, b in itertools.combinations(names, 2):
-        for row in (t for t in teams if t.name == a):
-            for column in (t for t in teams if t.name == b):
-                for k in range(n_matches):
-                    jobs.append((row, column, "blue", seed_base + k, env_kwargs))
-                    jobs.append((row, column, "yellow", seed_base + k, env_kwargs))
+        pairs = [(row, column) for row in teams if row.name == a
+                 for column in teams if column.name == b]
+        for k in range(n_matches):
+            row, column = pairs[k % len(pairs)]
+            jobs.append((row, column, "blue", seed_base + k, env_kwargs))
+            jobs.append((row, column, "yellow", seed_base + k, env_kwargs))
     return jobs
 
 

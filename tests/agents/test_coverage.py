@@ -33,11 +33,14 @@ def test_coverage_reruns_on_other_seeds_and_counts_covered_pairings(tmp_path, mo
     assert (tmp_path / "coverage.json").is_file()
 
 
-def test_a_team_with_several_checkpoints_plays_each_and_is_stratified_by_seed():
+def test_a_team_with_several_checkpoints_shares_the_seeds_and_is_stratified_by_seed():
     teams = [TeamEntry("a", "checkpoint", "a0.zip", 0), TeamEntry("a", "checkpoint", "a1.zip", 1),
              TeamEntry("b", "baseline", "b")]
-    jobs = round_robin_jobs(teams, 2, {})
-    assert len(jobs) == 2 * 2 * 2  # two checkpoints x two sides x two seeds
+    jobs = round_robin_jobs(teams, 4, {})
+    assert len(jobs) == 4 * 2  # the pairing's cost does not grow with the checkpoints
+    played = [(row.training_seed, side, seed) for row, _, side, seed, _ in jobs]
+    # each seed from both sides by one checkpoint, the checkpoints taking turns
+    assert played == [(k % 2, side, 1_000_000 + k) for k in range(4) for side in ("blue", "yellow")]
     # seed 0 of "a" always wins by 2, seed 1 always loses by 2: stratified, every resample
     # keeps two of each, so the interval collapses on the mean 0
     results = [MatchResult("a", "b", 2, 0), MatchResult("a", "b", 0, 2)] * 4
