@@ -3,9 +3,10 @@
 A match is one episode of ``OmniSoccer5v5-v0``: the row team controls ``team`` ("blue" or
 "yellow"), the column team is the env's opponent. Every ordered pairing plays ``matches``
 held-out seeds, so each unordered pairing is played from both ends of the field with the same
-seeds; a team with several checkpoints shares those seeds among them (``round_robin_jobs``). Reported: a cross table of the row team's mean goal difference with a 95 % bootstrap
-interval (stratified by side, and by training seed where a team has several checkpoints),
-openskill ordinals and Elo from all matches, and a heat map PNG.
+seeds; a team with several checkpoints shares those seeds among them (``round_robin_jobs``).
+Reported: a cross table of the row team's mean goal difference with a 95 % bootstrap interval
+(stratified by side, and by training seed where a team has several checkpoints), openskill
+ordinals and Elo from all matches, and a heat map PNG.
 
 Each match is one unit of work on the executor the leaderboard was given, with its result kept
 in the results store (``agents/executor.py``, ``agents/results_store.py``); a team whose matches
