@@ -1,4 +1,5 @@
 # RL Zoo3 ppo.yml entry of this run (from agents/configs/ppo.yml); protocol.yml keys: {"eval_freq": 50000, "eval_episodes": 10}
+# run: {"budget_timesteps": 800000, "timesteps": 802816, "wall_time_s": 1548.6, "stages": 1, "wall_time_per_stage_s": [1548.6], "command": "mavsoccer train OmniNavigate-v0 --algo ppo --seed 0 --runs-dir /work/runs --checkpoint-every 100000 --no-progress"}
 mavsoccer/OmniNavigate-v0:
   n_timesteps: 800000
   policy: MlpPolicy
