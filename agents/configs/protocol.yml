@@ -13,7 +13,10 @@ ppo:
   # pool of its own snapshots with the scripted team as the anchor. Neither this recipe nor a
   # warm-up against the scripted team learns to score in 2M steps (leaderboard round robin:
   # +0.10 vs idle, 0.00 vs random, -4.60 vs scripted; the scripted-warm-up run: -0.25, 0.00,
-  # -5.25 over 2 seeds a side).
+  # -5.25 over 2 seeds a side). Per-robot credit instead of the team's shaping (reward goal 5,
+  # own_approach 1, ball_credit 3, spacing 0.02; envs/soccer/rewards.py), same schedule, seed 0:
+  # its evaluation against idle (2 matches a side every 200k steps) read 0.00, 0.00, +0.25,
+  # +0.25, +0.25, +0.25 goals a match up to 1.2M steps, no better than this recipe; stopped there.
   mavsoccer/OmniSoccer5v5-v0:
     eval_freq: 200000
     selfplay:
