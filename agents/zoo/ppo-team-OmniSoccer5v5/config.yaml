@@ -1,4 +1,5 @@
 # RL Zoo3 ppo.yml entry of this run (from agents/configs/ppo.yml); protocol.yml keys: {"eval_freq": 200000, "eval_episodes": 5, "selfplay": {"n_games": 2, "warmup_opponent": "idle", "warmup_timesteps": 800000, "anchor_opponent": "scripted_team", "eval_opponent": "scripted_team", "snapshot_every": 200000, "pool_size": 5, "anchor_prob": 0.3, "eval_matches": 2}}
+# run: {"budget_timesteps": 2000000, "timesteps": 2001920, "wall_time_s": 1934.3, "stages": 1, "wall_time_per_stage_s": [1934.3], "command": "mavsoccer train OmniSoccer5v5-v0 --algo ppo --seed 0 --runs-dir /work/runs --checkpoint-every 200000 --no-progress"}
 mavsoccer/OmniSoccer5v5-v0:
   n_timesteps: 2000000
   policy: MlpPolicy
