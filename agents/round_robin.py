@@ -210,7 +210,8 @@ def round_robin_jobs(teams: Sequence[TeamEntry], n_matches: int, env_kwargs: dic
     A team with several checkpoints (training seeds) shares its pairings' seeds among them:
     seed k is played by checkpoint pair k mod (pairs), from both sides, so a pairing costs the
     same however many seeds an entry ships and each checkpoint pair is a stratum of about
-    ``n_matches / pairs`` matches a side."""
+    ``n_matches / pairs`` matches a side (with fewer seeds than pairs, the later pairs do not
+    play)."""
     names = sorted({t.name for t in teams})
     jobs = []
     for a, b in itertools.combinations(names, 2):
