@@ -6,6 +6,12 @@ does well and learns only a bounded correction::
 
     env action = clip(base action + scale * policy action, action space)
 
+or, for a planar velocity command (``ResidualSpec.planar="rotate"``), the base's (vx, vy)
+turned by ``scale[0] * r[0]`` radians and stretched by ``1 + scale[1] * r[1]``, and the rest added
+as above: a correction of the direction that is the same at every speed, as slip drift is.
+``planar="stretch"`` turns and stretches (vx, vy) so and stretches the rest too, each by
+``1 + scale[i] * r[i]``: a zero base command stays zero, so the hybrid stops where its base does.
+
 and it sees the env's observation with the base action appended, so that it knows what it
 corrects. With a zero policy output the hybrid plays exactly as its base, so training starts
 from the baseline's score (SB3's policies start near zero: their action layer is initialised
@@ -38,6 +44,7 @@ __all__ = [
     "HYBRIDS",
     "hybrid_spec",
     "hybrid_wrapper",
+    "DriveDriftShaping",
     "GoToSettleShaping",
     "NavigateCollisionShaping",
     "ResidualAgent",
@@ -48,14 +55,19 @@ __all__ = [
 ]
 
 
+PLANAR_MODES = ("add", "rotate", "stretch")
+
+
 @dataclass(frozen=True)
 class ResidualSpec:
     """A hybrid: which baseline it corrects, by how much at most, and its training shaping.
 
     ``scale`` is the largest correction per action dimension, in the env's action units (a
-    residual of 1 moves the action by ``scale``). ``shaping`` names a reward term added during
-    training only (``_SHAPING``: a factory, called at every reset, of a function of the
-    unwrapped env and the step's info).
+    residual of 1 moves the action by ``scale``); with ``planar="rotate"`` its first two are
+    the largest turn (rad) and relative stretch of the base's (vx, vy) instead, and with
+    ``planar="stretch"`` every further one is a largest relative stretch too. ``shaping``
+    names a reward term added during training only (``_SHAPING``: a factory, called at every
+    reset, of a function of the unwrapped env and the step's info).
     """
 
     name: str
@@ -65,6 +77,12 @@ class ResidualSpec:
     shaping: str | None = None
     shaping_weight: float = 0.0
     description: str = ""
+    planar: str = "add"
+
+    def __post_init__(self) -> None:
+        if self.planar not in PLANAR_MODES:
+            raise ValueError(f"{self.name}: planar must be one of {PLANAR_MODES}, "
+                             f"got {self.planar!r}")
 
     def built_on(self, algo: str) -> str:
         return f"{algo} residual on {self.base}"
@@ -85,6 +103,27 @@ def mav_cross_track_shaping(env: Any, info: dict[str, Any]) -> float:
     active = min(int(mission["active_index"]), len(path) - 2)
     truth = info["truth"]
     return -segment_distance(truth["pn"], truth["pe"], path[active], path[active + 1]) / 100.0
+
+
+class DriveDriftShaping:
+    """OmniDrive's ``drift_deg`` as a reward: minus each counted frame's drift angle (rad) / N.
+
+    The leaderboard's ``drift_deg`` is the mean of the angle between the commanded direction and
+    the frame's true motion over the frames in which the robot moved at least a quarter of the
+    commanded step (the env's ``_errors``); this pays exactly those angles, so an episode's sum
+    is minus its mean drift in radians times the fraction of frames counted. The env's own
+    reward weighs drift by the displacement and adds the speed and heading errors, which at the
+    Kohonen map's half a degree outweigh the drift that is scored. A new instance per episode.
+    """
+
+    def __init__(self) -> None:
+        self._counted = 0
+
+    def __call__(self, env: Any, info: dict[str, Any]) -> float:
+        errors = env._errors
+        new = errors[self._counted:]
+        self._counted = len(errors)
+        return -float(sum(new)) / env.max_steps
 
 
 class GoToSettleShaping:
@@ -129,6 +168,7 @@ class NavigateCollisionShaping:
 
 _SHAPING: dict[str, Callable[[], Callable[[Any, dict[str, Any]], float]]] = {
     "mav_cross_track": lambda: mav_cross_track_shaping,
+    "drive_drift": DriveDriftShaping,
     "goto_settle": GoToSettleShaping,
     "navigate_collisions": NavigateCollisionShaping,
 }
@@ -143,18 +183,31 @@ HYBRIDS: dict[str, ResidualSpec] = {
         ResidualSpec("residual_guidance", MAV, "guidance", (1.0 / 3.0, 0.2, 0.3),
                      shaping="mav_cross_track", shaping_weight=1.0,
                      description="PPO residual on the guidance law's roll/pitch/airspeed"),
-        # The Kohonen map's open-loop wheel command, corrected by at most 0.15 m/s per body
-        # axis (a residual of 1 is 0.05 of the 3 m/s range) and 0.3 rad/s: room for a few
-        # degrees of drift at the task's speeds, the start's slip transient included, which a
-        # static map over the direction cannot cancel (agents/reproduce/som_drift.py). The env's
-        # reward already pays for motion along the commanded direction; no shaping.
-        ResidualSpec("residual_som", OMNI_DRIVE, "som", (0.05, 0.05, 0.05),
+        # The Kohonen map's open-loop wheel command, turned by at most 4 deg and stretched by at
+        # most 5 % (planar "rotate": slip drift is an angle, the same correction at every
+        # speed), omega corrected by at most 0.12 rad/s. On robot 0 the map drives open loop, so
+        # its drift is a fixed function of the commanded direction and speed (the same to 0.01
+        # deg over 8 episode seeds): a steady 0.57 deg on average (up to 2.4 deg), after a start
+        # transient of 1-2 deg over frames 3-9 (40 validation runs; the circle calibration aims
+        # through the start, so its steady direction is off). Trained on the scored drift angle
+        # (DriveDriftShaping, weight 10) beside the env's reward.
+        # Tried: an additive residual (0.15 m/s per axis, 0.3 rad/s) on the env's reward did not
+        # improve in 150k steps; an additive one of 0.06 m/s with this shaping, 400k steps (8 min),
+        # seeds 0 and 1 on 50 validation seeds: drift mean 0.49 and 0.51 deg against the map's
+        # 0.61, paired IQM -0.03 [-0.13, +0.06] and -0.06 [-0.19, +0.04]. A fixed velocity is a
+        # large angle at 0.3 m/s and a small one at 1.2 m/s.
+        ResidualSpec("residual_som", OMNI_DRIVE, "som", (0.07, 0.05, 0.02),
+                     shaping="drive_drift", shaping_weight=10.0, planar="rotate",
                      description="PPO residual on the Kohonen map's slip-compensated command"),
-        # The odometry-predicted go-to controller (Pruter et al. 2007, Sect. 4.1), corrected by
-        # at most 0.6 m/s per body axis and 0.6 rad/s: enough to brake later or harder than its
-        # fixed 2.5 m/s^2 profile; shaped by settle time and overshoot (GoToSettleShaping).
-        ResidualSpec("residual_odometry", OMNI_GOTO, "odometry_goto", (0.2, 0.2, 0.1),
-                     shaping="goto_settle", shaping_weight=1.0,
+        # The odometry-predicted go-to controller (Pruter et al. 2007, Sect. 4.1), its velocity
+        # command turned by at most 0.15 rad and stretched by 0.4-1.6x, its omega by 0.5-1.5x
+        # (planar "stretch"): room to drive faster than the controller's 1.5 m/s cap and to
+        # brake later or harder than its 2.5 m/s^2 profile, while a zero command stays zero, so
+        # the hybrid stops where the controller does; shaped by settle time and overshoot
+        # (GoToSettleShaping). Tried: an additive correction of at most 0.6 m/s per axis and
+        # 0.6 rad/s settled no sooner and ended farther from the target (ppo_hybrids.yml).
+        ResidualSpec("residual_odometry", OMNI_GOTO, "odometry_goto", (0.15, 0.6, 0.5),
+                     shaping="goto_settle", shaping_weight=1.0, planar="stretch",
                      description="PPO residual on the odometry-predicted go-to controller"),
         # The GA planner's way-point follower (Pruter et al. 2007, Sect. 5), corrected by at
         # most 0.6 m/s per body axis (a sidestep) and 0.3 rad/s; contacts cost 1 each in
@@ -234,8 +287,22 @@ class ResidualCore:
             raise ValueError(f"{self.spec.name}: residual must be a finite array of shape "
                              f"{self.scale.shape}, got {np.shape(residual)}")
         r = np.clip(r, -1.0, 1.0)
+        if self.spec.planar != "add":
+            return np.clip(self._rotated(r), self.low, self.high).astype(np.float32)
         return np.clip(self._base_action + self.scale * r, self.low, self.high).astype(
             np.float32)
+
+    def _rotated(self, r: np.ndarray) -> np.ndarray:
+        if self.spec.planar == "stretch":
+            action = self._base_action * (1.0 + self.scale * r)
+        else:
+            action = self._base_action + self.scale * r
+        turn = float(self.scale[0] * r[0])
+        stretch = 1.0 + float(self.scale[1] * r[1])
+        c, s = math.cos(turn) * stretch, math.sin(turn) * stretch
+        vx, vy = float(self._base_action[0]), float(self._base_action[1])
+        action[0], action[1] = c * vx - s * vy, s * vx + c * vy
+        return action
 
 
 class ResidualWrapper(gym.Wrapper):

@@ -27,7 +27,7 @@ mavsoccer/MAVWaypoint-v0:
 # residual_som: a bounded correction (0.15 m/s, 0.3 rad/s) of the Kohonen map's command, on the
 # env's own reward. Every env calibrates the map on its robot at start (about 7 s each).
 mavsoccer/OmniDrive-v0:
-  n_timesteps: !!float 4e5
+  n_timesteps: !!float 1.2e6
   policy: MlpPolicy
   n_envs: 4
   normalize: {norm_obs: true, norm_reward: true}
@@ -50,7 +50,7 @@ mavsoccer/OmniDrive-v0:
 # against 1.65 s (paired mean +0.26 s [-0.06, +0.73]: two runs never settled), final error
 # 1.9 cm against 0.95 cm: not better, so not in the zoo.
 mavsoccer/OmniGoTo-v0:
-  n_timesteps: !!float 3e5
+  n_timesteps: !!float 6e5
   policy: MlpPolicy
   n_envs: 4
   normalize: {norm_obs: true, norm_reward: true}

@@ -114,13 +114,14 @@ def test_goto_shaping_charges_time_outside_the_tolerance_and_new_overshoot():
     goto = "mavsoccer/OmniGoTo-v0"
     wrapped = ResidualWrapper(gym.make(goto), "residual_odometry")
     plain = ResidualWrapper(gym.make(goto), "residual_odometry", shaping=False)
-    # The target 0.6 m straight ahead; a full forward correction carries the robot past it.
-    poses = {"start": (0.0, 0.0, 0.0), "target": (0.6, 0.0, 0.0)}
+    # The target 1.2 m straight ahead; the largest stretch (1.6x the controller's speed)
+    # carries the robot past it.
+    poses = {"start": (0.0, 0.0, 0.0), "target": (1.2, 0.0, 0.0)}
     wrapped.reset(seed=4, options=poses)
     plain.reset(seed=4, options=poses)
     env = wrapped.unwrapped
     overshoot_before = 0.0
-    full_speed_past = np.array([1.0, 0.0, 0.0], np.float32)
+    full_speed_past = np.array([0.0, 1.0, 0.0], np.float32)
     saw_overshoot = False
     for _ in range(120):
         _, reward, terminated, truncated, _ = wrapped.step(full_speed_past)
@@ -160,3 +161,91 @@ def test_navigate_shaping_charges_every_new_contact_once():
         assert reward == pytest.approx(plain_reward - new, abs=1e-9)
         if terminated or truncated:
             break
+
+
+class _FixedBase:
+    """A base agent that always sends the same action."""
+
+    def __init__(self, action):
+        self.action = np.asarray(action, np.float32)
+
+    def reset(self, seed=None):
+        pass
+
+    def act(self, observation, info):
+        return self.action
+
+
+def _core_on_fixed_base(name, planar, base):
+    """Hybrid ``name``'s core (asserting its planar mode) on a base that always sends ``base``."""
+    from mavsoccer.agents.hybrids import ResidualCore
+
+    spec = HYBRIDS[name]
+    assert spec.planar == planar
+    env = gym.make(spec.env_id)
+    obs, info = env.reset(seed=0)
+    core = ResidualCore(env, spec, base_agent=_FixedBase(base))
+    core.observe(obs, info)
+    return spec, core
+
+
+def test_a_rotating_residual_turns_the_planar_command_by_at_most_its_angle_at_any_speed():
+    max_turn, max_stretch, max_omega = HYBRIDS["residual_som"].scale
+    for base in ([0.1, 0.0, 0.0], [0.0, -0.4, 0.1], [0.2, 0.2, -0.05]):
+        _, core = _core_on_fixed_base("residual_som", "rotate", base)
+        for residual in ([1.0, 0.0, 0.0], [-3.0, 1.0, 1.0], [0.5, -0.5, -1.0]):
+            action = core.action(np.array(residual, np.float32)).astype(np.float64)
+            r = np.clip(residual, -1.0, 1.0)
+            turn = np.arctan2(action[1], action[0]) - np.arctan2(base[1], base[0])
+            turn = (turn + np.pi) % (2 * np.pi) - np.pi
+            stretch = np.hypot(action[0], action[1]) / np.hypot(base[0], base[1])
+            # The same angle for a slow and a fast command: slip drift is a direction error.
+            assert turn == pytest.approx(max_turn * r[0], abs=1e-6)
+            assert abs(turn) <= max_turn + 1e-6
+            assert stretch == pytest.approx(1.0 + max_stretch * r[1], abs=1e-6)
+            assert action[2] == pytest.approx(base[2] + max_omega * r[2], abs=1e-6)
+
+
+def test_drive_shaping_charges_exactly_the_scored_drift_angles():
+    drive = "mavsoccer/OmniDrive-v0"
+    spec = HYBRIDS["residual_som"]
+    wrapped = ResidualWrapper(gym.make(drive), "residual_som")
+    plain = ResidualWrapper(gym.make(drive), "residual_som", shaping=False)
+    for env in (wrapped, plain):  # a cheap map: this checks the reward, not the map
+        env.core.base = make_agent("som", env.unwrapped, **CHEAP_BASE["residual_som"])
+    options = {"direction": 1.0, "speed": 0.9}
+    wrapped.reset(seed=5, options=options)
+    plain.reset(seed=5, options=options)
+    env = wrapped.unwrapped
+    veer = np.array([1.0, 0.0, -1.0], np.float32)  # the largest turn: a drift to charge
+    total = 0.0
+    for _ in range(env.max_steps):
+        counted = len(env._errors)
+        _, reward, terminated, truncated, _ = wrapped.step(veer)
+        _, plain_reward, *_ = plain.step(veer)
+        charged = sum(env._errors[counted:]) / env.max_steps
+        assert reward == pytest.approx(plain_reward - spec.shaping_weight * charged, abs=1e-9)
+        total += charged
+        if terminated or truncated:
+            break
+    # Over the episode the charges add up to the scored drift_deg (in radians) times the share
+    # of frames it counts.
+    metrics = env.episode_metrics()
+    share = len(env._errors) / env.max_steps
+    assert np.degrees(total) == pytest.approx(metrics["drift_deg"] * share, rel=1e-9)
+    assert metrics["drift_deg"] > 2.0  # the turned run drifted
+
+
+def test_a_stretching_residual_stops_where_its_base_stops_and_scales_what_it_sends():
+    spec, stopped = _core_on_fixed_base("residual_odometry", "stretch", [0.0, 0.0, 0.0])
+    max_turn, max_stretch, max_omega_stretch = spec.scale
+    for residual in ([1.0, 1.0, 1.0], [-1.0, -1.0, -1.0], [0.3, -0.7, 0.9]):
+        np.testing.assert_array_equal(stopped.action(np.array(residual, np.float32)), 0.0)
+    base = np.array([0.3, -0.1, 0.2])
+    _, moving = _core_on_fixed_base("residual_odometry", "stretch", base)
+    action = moving.action(np.array([-0.5, 1.0, -1.0], np.float32)).astype(np.float64)
+    turn = np.arctan2(action[1], action[0]) - np.arctan2(base[1], base[0])
+    assert turn == pytest.approx(-0.5 * max_turn, abs=1e-6)
+    assert np.hypot(*action[:2]) == pytest.approx((1 + max_stretch) * np.hypot(*base[:2]),
+                                                  abs=1e-6)
+    assert action[2] == pytest.approx(base[2] * (1 - max_omega_stretch), abs=1e-6)
