@@ -183,21 +183,17 @@ HYBRIDS: dict[str, ResidualSpec] = {
         ResidualSpec("residual_guidance", MAV, "guidance", (1.0 / 3.0, 0.2, 0.3),
                      shaping="mav_cross_track", shaping_weight=1.0,
                      description="PPO residual on the guidance law's roll/pitch/airspeed"),
-        # The Kohonen map's open-loop wheel command, turned by at most 4 deg and stretched by at
-        # most 5 % (planar "rotate": slip drift is an angle, the same correction at every
-        # speed), omega corrected by at most 0.12 rad/s. On robot 0 the map drives open loop, so
-        # its drift is a fixed function of the commanded direction and speed (the same to 0.01
-        # deg over 8 episode seeds): a steady 0.57 deg on average (up to 2.4 deg), after a start
-        # transient of 1-2 deg over frames 3-9 (40 validation runs; the circle calibration aims
-        # through the start, so its steady direction is off). Trained on the scored drift angle
-        # (DriveDriftShaping, weight 10) beside the env's reward.
-        # Tried: an additive residual (0.15 m/s per axis, 0.3 rad/s) on the env's reward did not
-        # improve in 150k steps; an additive one of 0.06 m/s with this shaping, 400k steps (8 min),
-        # seeds 0 and 1 on 50 validation seeds: drift mean 0.49 and 0.51 deg against the map's
-        # 0.61, paired IQM -0.03 [-0.13, +0.06] and -0.06 [-0.19, +0.04]. A fixed velocity is a
-        # large angle at 0.3 m/s and a small one at 1.2 m/s.
-        ResidualSpec("residual_som", OMNI_DRIVE, "som", (0.07, 0.05, 0.02),
-                     shaping="drive_drift", shaping_weight=10.0, planar="rotate",
+        # The Kohonen map's open-loop wheel command, corrected by at most 0.06 m/s per body
+        # axis (a residual of 1 is 0.02 of the 3 m/s range) and 0.12 rad/s. On robot 0 the map
+        # drives open loop, so its drift is a fixed function of the commanded direction and
+        # speed (the same to 0.01 deg over 8 episode seeds): a steady 0.57 deg on average (up
+        # to 2.4 deg), after a start transient of 1-2 deg over frames 3-9 (40 validation runs;
+        # the circle calibration aims through the start, so its steady direction is off); 2 deg
+        # at 1.2 m/s is 0.04 m/s sideways. Trained on the scored drift angle (DriveDriftShaping,
+        # weight 10) beside the env's reward. The other recipes tried (a turning residual,
+        # planar "rotate"; gSDE exploration) are in ppo_hybrids.yml.
+        ResidualSpec("residual_som", OMNI_DRIVE, "som", (0.02, 0.02, 0.02),
+                     shaping="drive_drift", shaping_weight=10.0,
                      description="PPO residual on the Kohonen map's slip-compensated command"),
         # The odometry-predicted go-to controller (Pruter et al. 2007, Sect. 4.1), its velocity
         # command turned by at most 0.15 rad and stretched by 0.4-1.6x, its omega by 0.5-1.5x

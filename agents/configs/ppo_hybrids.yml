@@ -24,10 +24,26 @@ mavsoccer/MAVWaypoint-v0:
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"
 
-# residual_som: a bounded correction (0.15 m/s, 0.3 rad/s) of the Kohonen map's command, on the
-# env's own reward. Every env calibrates the map on its robot at start (about 7 s each).
+# residual_som: an additive correction of the Kohonen map's command (at most 0.06 m/s per
+# body axis, 0.12 rad/s; hybrids.py), on the env's reward plus 10 x the scored drift angle
+# (hybrids.DriveDriftShaping). With the map driving open loop on robot 0 its drift is a fixed
+# function of the commanded direction and speed, so the residual has to find a correction that
+# holds for the whole run. 400k steps took 8 min a seed, two seeds sharing the two cores.
+# Tried, 50 validation seeds (3000-3049) against som (drift mean 0.61 deg, IQM 0.45):
+# - additive, 0.15 m/s and 0.3 rad/s, on the env's reward alone: no gain in 150k steps;
+# - this recipe, seeds 0, 1: mean 0.49 and 0.51 deg, paired mean -0.12 [-0.24, -0.01] and
+#   -0.10 [-0.22, +0.02], paired IQM -0.03 [-0.13, +0.06] and -0.06 [-0.19, +0.04];
+# - a turning residual (planar "rotate": at most 4 deg of turn, 5 % of stretch; a fixed
+#   velocity is a large angle at 0.3 m/s and a small one at 1.2 m/s), 1.2M steps (41 min on a
+#   shared core), seeds 0, 1: mean 0.58 and 0.53 deg, paired IQM +0.00 [-0.07, +0.08] and
+#   -0.00 [-0.11, +0.08];
+# - the same with gSDE exploration (Raffin, Kober and Stulp, "Smooth Exploration for Robotic
+#   Reinforcement Learning", CoRL 2021; log_std -2, noise redrawn every 90 steps, one episode,
+#   540-step rollouts), so that a correction holds over a run instead of per-frame noise that
+#   the robot's inertia averages away; 600k steps (24 min), seeds 0, 1: worse, mean 1.25 and
+#   0.90 deg, paired IQM +0.64 [+0.52, +0.78] and +0.37 [+0.25, +0.49].
 mavsoccer/OmniDrive-v0:
-  n_timesteps: !!float 1.2e6
+  n_timesteps: !!float 4e5
   policy: MlpPolicy
   n_envs: 4
   normalize: {norm_obs: true, norm_reward: true}
@@ -49,6 +65,13 @@ mavsoccer/OmniDrive-v0:
 # Its 300k steps (13 min) on 40 validation seeds against odometry_goto: settle time IQM 1.59 s
 # against 1.65 s (paired mean +0.26 s [-0.06, +0.73]: two runs never settled), final error
 # 1.9 cm against 0.95 cm: not better, so not in the zoo.
+# Then the planar "stretch" residual (hybrids.py: turn <= 0.15 rad, speed 0.4-1.6x, omega
+# 0.5-1.5x; a constant 1.5x omega alone cuts the mean settle time on 30 validation seeds from
+# 1.57 s to 1.53 s, a constant speed stretch overshoots by 4-15 cm), 600k steps (22 min on a
+# shared core), seed 0: the training episodes did not shorten (61-62 frames throughout, the
+# policy's std falling from 0.20 to 0.11); on 40 validation seeds settle IQM 1.59 s against
+# odometry_goto's 1.61 (paired IQM -0.03 [-0.09, +0.04]), overshoot 1.3 cm against 0, final
+# error 1.2 cm against 1.0: not better, not in the zoo.
 mavsoccer/OmniGoTo-v0:
   n_timesteps: !!float 6e5
   policy: MlpPolicy

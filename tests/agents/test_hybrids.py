@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import mavsoccer.envs  # noqa: F401
-from mavsoccer.agents.hybrids import HYBRIDS, ResidualAgent, ResidualWrapper
+from mavsoccer.agents.hybrids import HYBRIDS, ResidualAgent, ResidualSpec, ResidualWrapper
 from mavsoccer.baselines import make_agent
 from mavsoccer.envs.mav.mission import segment_distance
 
@@ -176,23 +176,27 @@ class _FixedBase:
         return self.action
 
 
-def _core_on_fixed_base(name, planar, base):
-    """Hybrid ``name``'s core (asserting its planar mode) on a base that always sends ``base``."""
+def _core_on_fixed_base(spec, base):
+    """``spec``'s core on a base agent that always sends ``base``."""
     from mavsoccer.agents.hybrids import ResidualCore
 
-    spec = HYBRIDS[name]
-    assert spec.planar == planar
     env = gym.make(spec.env_id)
     obs, info = env.reset(seed=0)
     core = ResidualCore(env, spec, base_agent=_FixedBase(base))
     core.observe(obs, info)
-    return spec, core
+    return core
+
+
+# A turning residual on OmniDrive's command: at most 4 deg of turn, 5 % of stretch, and an
+# additive omega (the planar "rotate" recipe tried for residual_som, agents/configs).
+TURNING = ResidualSpec("turning", "mavsoccer/OmniDrive-v0", "som", (0.07, 0.05, 0.02),
+                       planar="rotate")
 
 
 def test_a_rotating_residual_turns_the_planar_command_by_at_most_its_angle_at_any_speed():
-    max_turn, max_stretch, max_omega = HYBRIDS["residual_som"].scale
+    max_turn, max_stretch, max_omega = TURNING.scale
     for base in ([0.1, 0.0, 0.0], [0.0, -0.4, 0.1], [0.2, 0.2, -0.05]):
-        _, core = _core_on_fixed_base("residual_som", "rotate", base)
+        core = _core_on_fixed_base(TURNING, base)
         for residual in ([1.0, 0.0, 0.0], [-3.0, 1.0, 1.0], [0.5, -0.5, -1.0]):
             action = core.action(np.array(residual, np.float32)).astype(np.float64)
             r = np.clip(residual, -1.0, 1.0)
@@ -206,6 +210,11 @@ def test_a_rotating_residual_turns_the_planar_command_by_at_most_its_angle_at_an
             assert action[2] == pytest.approx(base[2] + max_omega * r[2], abs=1e-6)
 
 
+def test_an_unknown_planar_mode_is_refused():
+    with pytest.raises(ValueError, match="planar"):
+        ResidualSpec("bad", "mavsoccer/OmniDrive-v0", "som", (0.1, 0.1, 0.1), planar="spin")
+
+
 def test_drive_shaping_charges_exactly_the_scored_drift_angles():
     drive = "mavsoccer/OmniDrive-v0"
     spec = HYBRIDS["residual_som"]
@@ -217,7 +226,7 @@ def test_drive_shaping_charges_exactly_the_scored_drift_angles():
     wrapped.reset(seed=5, options=options)
     plain.reset(seed=5, options=options)
     env = wrapped.unwrapped
-    veer = np.array([1.0, 0.0, -1.0], np.float32)  # the largest turn: a drift to charge
+    veer = np.array([1.0, -1.0, -1.0], np.float32)  # the largest sidestep: a drift to charge
     total = 0.0
     for _ in range(env.max_steps):
         counted = len(env._errors)
@@ -237,12 +246,14 @@ def test_drive_shaping_charges_exactly_the_scored_drift_angles():
 
 
 def test_a_stretching_residual_stops_where_its_base_stops_and_scales_what_it_sends():
-    spec, stopped = _core_on_fixed_base("residual_odometry", "stretch", [0.0, 0.0, 0.0])
+    spec = HYBRIDS["residual_odometry"]
+    assert spec.planar == "stretch"
+    stopped = _core_on_fixed_base(spec, [0.0, 0.0, 0.0])
     max_turn, max_stretch, max_omega_stretch = spec.scale
     for residual in ([1.0, 1.0, 1.0], [-1.0, -1.0, -1.0], [0.3, -0.7, 0.9]):
         np.testing.assert_array_equal(stopped.action(np.array(residual, np.float32)), 0.0)
     base = np.array([0.3, -0.1, 0.2])
-    _, moving = _core_on_fixed_base("residual_odometry", "stretch", base)
+    moving = _core_on_fixed_base(spec, base)
     action = moving.action(np.array([-0.5, 1.0, -1.0], np.float32)).astype(np.float64)
     turn = np.arctan2(action[1], action[0]) - np.arctan2(base[1], base[0])
     assert turn == pytest.approx(-0.5 * max_turn, abs=1e-6)
