@@ -33,6 +33,9 @@ mavsoccer/MAVWaypoint-v0:
 # - additive, 0.15 m/s and 0.3 rad/s, on the env's reward alone: no gain in 150k steps;
 # - this recipe, seeds 0, 1: mean 0.49 and 0.51 deg, paired mean -0.12 [-0.24, -0.01] and
 #   -0.10 [-0.22, +0.02], paired IQM -0.03 [-0.13, +0.06] and -0.06 [-0.19, +0.04];
+# - this recipe for 1.2M steps (25 min, two seeds sharing the cores), seeds 0, 1: mean 0.62
+#   and 0.46 deg, paired mean +0.01 [-0.10, +0.11] and -0.15 [-0.28, -0.05], paired IQM +0.04
+#   [-0.05, +0.14] and -0.08 [-0.19, +0.01]: longer training spreads the seeds, not better;
 # - a turning residual (planar "rotate": at most 4 deg of turn, 5 % of stretch; a fixed
 #   velocity is a large angle at 0.3 m/s and a small one at 1.2 m/s), 1.2M steps (41 min on a
 #   shared core), seeds 0, 1: mean 0.58 and 0.53 deg, paired IQM +0.00 [-0.07, +0.08] and
