@@ -9,8 +9,9 @@ does well and learns only a bounded correction::
 or, for a planar velocity command (``ResidualSpec.planar="rotate"``), the base's (vx, vy)
 turned by ``scale[0] * r[0]`` radians and stretched by ``1 + scale[1] * r[1]``, and the rest added
 as above: a correction of the direction that is the same at every speed, as slip drift is.
-``planar="stretch"`` turns and stretches (vx, vy) so and stretches the rest too, each by
-``1 + scale[i] * r[i]``: a zero base command stays zero, so the hybrid stops where its base does.
+``planar="stretch"`` turns and stretches (vx, vy) the same way and multiplies each further
+component by ``1 + scale[i] * r[i]``: a zero base command stays zero, so the hybrid stops where
+its base does.
 
 and it sees the env's observation with the base action appended, so that it knows what it
 corrects. With a zero policy output the hybrid plays exactly as its base, so training starts
@@ -283,12 +284,14 @@ class ResidualCore:
             raise ValueError(f"{self.spec.name}: residual must be a finite array of shape "
                              f"{self.scale.shape}, got {np.shape(residual)}")
         r = np.clip(r, -1.0, 1.0)
-        if self.spec.planar != "add":
-            return np.clip(self._rotated(r), self.low, self.high).astype(np.float32)
-        return np.clip(self._base_action + self.scale * r, self.low, self.high).astype(
-            np.float32)
+        if self.spec.planar == "add":
+            action = self._base_action + self.scale * r
+        else:
+            action = self._planar_action(r)
+        return np.clip(action, self.low, self.high).astype(np.float32)
 
-    def _rotated(self, r: np.ndarray) -> np.ndarray:
+    def _planar_action(self, r: np.ndarray) -> np.ndarray:
+        """The base's (vx, vy) turned and stretched; the rest added ("rotate") or stretched."""
         if self.spec.planar == "stretch":
             action = self._base_action * (1.0 + self.scale * r)
         else:

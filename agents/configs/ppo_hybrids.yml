@@ -60,15 +60,16 @@ mavsoccer/OmniDrive-v0:
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"
 
-# residual_odometry: a bounded correction (0.6 m/s, 0.6 rad/s) of the odometry go-to
-# controller, on the env's reward plus minus 1/60 per frame outside the tolerance and minus 10
-# per metre of overshoot (hybrids.GoToSettleShaping). A first run with exploration noise e^-1
+# residual_odometry: the odometry go-to controller's command turned and stretched (planar
+# "stretch", hybrids.py), on the env's reward plus minus 1/60 per frame outside the tolerance
+# and minus 10 per metre of overshoot (hybrids.GoToSettleShaping).
+# Tried first, an additive correction (0.6 m/s, 0.6 rad/s): a run with exploration noise e^-1
 # (0.22 m/s at the residual's scale) and 512-step rollouts showed no gain in its deterministic
-# validation over 100k steps (1.98 throughout); this one explores less and updates more often.
-# Its 300k steps (13 min) on 40 validation seeds against odometry_goto: settle time IQM 1.59 s
-# against 1.65 s (paired mean +0.26 s [-0.06, +0.73]: two runs never settled), final error
-# 1.9 cm against 0.95 cm: not better, so not in the zoo.
-# Then the planar "stretch" residual (hybrids.py: turn <= 0.15 rad, speed 0.4-1.6x, omega
+# validation over 100k steps (1.98 throughout); then these hyper-parameters (less noise, more
+# frequent updates), 300k steps (13 min), on 40 validation seeds against odometry_goto: settle
+# time IQM 1.59 s against 1.65 s (paired mean +0.26 s [-0.06, +0.73]: two runs never settled),
+# final error 1.9 cm against 0.95 cm: not better, so not in the zoo.
+# Then this recipe, the planar "stretch" residual (hybrids.py: turn <= 0.15 rad, speed 0.4-1.6x, omega
 # 0.5-1.5x; a constant 1.5x omega alone cuts the mean settle time on 30 validation seeds from
 # 1.57 s to 1.53 s, a constant speed stretch overshoots by 4-15 cm), 600k steps (22 min on a
 # shared core), seed 0: the training episodes did not shorten (61-62 frames throughout, the
