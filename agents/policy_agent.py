@@ -116,12 +116,15 @@ class SkillTeamPlayer:
     opponent): the policy chooses on every sixth frame, the skills act on every frame."""
 
     def __init__(self, env: gym.Env, checkpoint: Any) -> None:
-        from mavsoccer.agents.skill_team import FRAMES_PER_DECISION, SkillChooser
+        from mavsoccer.agents.skill_team import FRAMES_PER_DECISION, SKILL_TEAMS, SkillChooser
         from mavsoccer.baselines.team_skills import SkillTeamAgent
 
+        if not isinstance(checkpoint, Checkpoint):
+            checkpoint = load_checkpoint(checkpoint)
         self.frames_per_decision = FRAMES_PER_DECISION
         self.agent = SkillTeamAgent(env)
-        self.chooser = SkillChooser(self.agent)
+        self.chooser = SkillChooser(self.agent,
+                                    SKILL_TEAMS[checkpoint.meta.get("hybrid", "skill_team")])
         self.policy = PolicyAgent(_Spaces(self.chooser.observation_space,
                                           self.chooser.action_space), checkpoint)
         self._frame = 0

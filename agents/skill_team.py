@@ -18,7 +18,9 @@ through) and the leaderboard player (``policy_agent.SkillTeamPlayer``), so they 
   scripted team's own estimates from the camera, through the latency, never the truth.
 - **action** ``Box(-1, 1, (5 x 6,))``: a score per robot and skill; each robot takes its
   best-scored skill, ``scripted`` with a head start of ``SCRIPTED_PRIOR``, so that a zero action
-  (where PPO's policy starts) plays the scripted team exactly.
+  (where PPO's policy starts) plays the scripted team exactly. A spec with ``formations``
+  (``skill_formation``) scores formations instead, ``Box(-1, 1, (K,))``: the best-scored of the
+  K names every robot's skill at once (formation 0 is the scripted team's own rules).
 - **reward**: the game's goals (+1 scored, -1 conceded) over the decision's six frames, plus in
   training only ``ball_progress`` x the ball's advance towards the opponent goal (m).
 - **episode**: one match (``match_seconds`` of the config's ``env_kwargs``) against the spec's
@@ -38,7 +40,7 @@ from mavsoccer.baselines.scripted_team import TeamScene
 from mavsoccer.baselines.team_skills import SKILLS, SkillTeamAgent
 from mavsoccer.envs import OMNI_SOCCER_5V5
 
-__all__ = ["FRAMES_PER_DECISION", "SCRIPTED_PRIOR", "SKILL_TEAMS", "SkillChooser",
+__all__ = ["FORMATIONS", "FRAMES_PER_DECISION", "SCRIPTED_PRIOR", "SKILL_TEAMS", "SkillChooser",
            "SkillTeamSpec", "SkillTeamWrapper"]
 
 FRAMES_PER_DECISION = 6  # 30 Hz camera frames per choice: 5 Hz
@@ -63,9 +65,35 @@ class SkillTeamSpec:
     eval_freq: int = 6000  # validation every this many decisions (summed over the envs)
     eval_episodes: int = 4  # matches against ``opponent`` on the validation seeds
     description: str = ""
+    # Team-level choice: each formation names every robot's skill (SKILLS names, goalkeeper
+    # first); empty: a score per robot and skill.
+    formations: tuple[tuple[str, ...], ...] = ()
+    scripted_prior: float = SCRIPTED_PRIOR  # head start of skill (or formation) 0
+
+    def __post_init__(self) -> None:
+        for formation in self.formations:
+            if len(formation) != 5 or not set(formation) <= set(SKILLS):
+                raise ValueError(f"{self.name}: a formation names 5 of {SKILLS}, "
+                                 f"got {formation}")
 
     def built_on(self, algo: str) -> str:
-        return f"{algo} skill choice over {self.base}"
+        kind = "formation" if self.formations else "skill"
+        return f"{algo} {kind} choice over {self.base}"
+
+
+# Formations of skill_formation, goalkeeper first. Played as fixed teams against scripted_team
+# (12 matches, 6 a side, seeds from 3,000,000; this stop's sweep): one or two extra pressers
+# (``chase``) gained +0.67 to +0.92 goals a match, markers -0.25 to -0.08.
+FORMATIONS: tuple[tuple[str, ...], ...] = (
+    ("scripted",) * 5,
+    ("scripted", "scripted", "scripted", "scripted", "chase"),
+    ("scripted", "scripted", "scripted", "chase", "chase"),
+    ("keep", "scripted", "chase", "chase", "support"),
+    ("scripted", "scripted", "defend", "support", "chase"),
+    ("keep", "chase", "chase", "chase", "chase"),
+    ("scripted", "scripted", "scripted", "mark", "mark"),
+    ("scripted", "scripted", "defend", "defend", "scripted"),
+)
 
 
 SKILL_TEAMS: dict[str, SkillTeamSpec] = {
@@ -74,6 +102,12 @@ SKILL_TEAMS: dict[str, SkillTeamSpec] = {
         SkillTeamSpec("skill_team", OMNI_SOCCER_5V5, "scripted_team", "scripted_team",
                       ball_progress=0.05,
                       description="PPO choosing each robot's scripted skill at 5 Hz"),
+        # Every formation starts equally likely (no head start), so that PPO's first matches
+        # try them all.
+        SkillTeamSpec("skill_formation", OMNI_SOCCER_5V5, "scripted_team", "scripted_team",
+                      ball_progress=0.05, formations=FORMATIONS, scripted_prior=0.0,
+                      description="PPO choosing the team's formation of scripted skills at "
+                                  "5 Hz"),
     )
 }
 
@@ -81,14 +115,19 @@ SKILL_TEAMS: dict[str, SkillTeamSpec] = {
 class SkillChooser:
     """Features of a ``TeamScene`` and skills from an action, for a team of ``m`` robots."""
 
-    def __init__(self, agent: SkillTeamAgent) -> None:
+    def __init__(self, agent: SkillTeamAgent, spec: SkillTeamSpec | None = None) -> None:
         self.agent = agent
         self.m = agent.m
         if self.m != 5:
             raise ValueError(f"the skill team plays 5 a side, this game has {self.m}")
+        spec = spec if spec is not None else SKILL_TEAMS["skill_team"]
+        self.prior = spec.scripted_prior
+        self.formations = np.array([[SKILLS.index(s) for s in f] for f in spec.formations],
+                                   dtype=int).reshape(len(spec.formations), self.m)
         self.scale = np.array([agent.field.length / 2, agent.field.width / 2])
         self.observation_space = spaces.Box(-2.0, 2.0, (N_FEATURES,), np.float32)
-        self.action_space = spaces.Box(-1.0, 1.0, (self.m * len(SKILLS),), np.float32)
+        n_scores = len(self.formations) if len(self.formations) else self.m * len(SKILLS)
+        self.action_space = spaces.Box(-1.0, 1.0, (n_scores,), np.float32)
 
     def features(self, scene: TeamScene) -> np.ndarray:
         poses = scene.poses
@@ -100,10 +139,14 @@ class SkillChooser:
         return np.clip(np.nan_to_num(out, nan=0.0), -2.0, 2.0)
 
     def skills(self, action: np.ndarray) -> np.ndarray:
-        scores = np.asarray(action, dtype=float).reshape(self.m, len(SKILLS)).copy()
+        scores = np.array(action, dtype=float).reshape(self.action_space.shape)
         if not np.all(np.isfinite(scores)):
             raise ValueError("the skill scores are not finite")
-        scores[:, 0] += SCRIPTED_PRIOR
+        if len(self.formations):
+            scores[0] += self.prior
+            return self.formations[int(np.argmax(scores))].copy()
+        scores = scores.reshape(self.m, len(SKILLS))
+        scores[:, 0] += self.prior
         return np.argmax(scores, axis=1)
 
 
@@ -124,7 +167,7 @@ class SkillTeamWrapper(gym.Wrapper):
         base = env.unwrapped
         base.opponent = AsOpponent(make_agent(self.spec_.opponent, env))
         self.agent = SkillTeamAgent(env)
-        self.chooser = SkillChooser(self.agent)
+        self.chooser = SkillChooser(self.agent, self.spec_)
         self.observation_space = self.chooser.observation_space
         self.action_space = self.chooser.action_space
         self.shaping = shaping

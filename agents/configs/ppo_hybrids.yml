@@ -96,7 +96,12 @@ mavsoccer/OmniGoTo-v0:
 # Tried (seed 0, 501,760 steps, 35 min on a shared core; leaderboard's 50 held-out episodes):
 # success 1.00, collisions 0.34 [0.18, 0.54] against ga_navigate's 0.42 [0.20, 0.68]; paired by
 # seed -0.08 [-0.38, +0.22] (not shown), time -0.08 s [-0.21, -0.00]. Not shipped: one seed, and
-# the primary metric's interval holds zero.
+# the primary metric's interval holds zero. On 50 validation seeds (3000-3049) the same run is
+# behind the planner: 0.58 collisions against ga_navigate's 0.24, paired +0.34 [+0.02, +0.70].
+# Then the same recipe with a per-frame charge for coming near (1/30 x (1 - gap / 0.2 m) per
+# obstacle closer than 0.2 m, true gap between the robots' hulls, beside the contact charge),
+# seed 0, 501,760 steps (20 min): 0.42 collisions on the validation seeds, paired +0.18
+# [-0.12, +0.50], success 1.00, time 4.11 s against 4.21 s. Not better than the planner.
 mavsoccer/OmniNavigate-v0:
   n_timesteps: !!float 5e5
   policy: MlpPolicy

@@ -99,31 +99,65 @@ def test_the_wrapper_decides_at_5_hz_and_a_zero_action_is_the_scripted_team() ->
         env.close()
 
 
-def test_the_player_of_a_checkpoint_plays_as_trained(tmp_path) -> None:
-    """A skill-team checkpoint loads into the leaderboard's player; with the policy's weights
-    zeroed its deterministic action is 0, so it plays the scripted team exactly."""
+@pytest.mark.parametrize("hybrid", ["skill_team", "skill_formation"])
+def test_the_player_of_a_checkpoint_plays_as_trained(tmp_path, hybrid: str) -> None:
+    """A skill-team checkpoint loads into the leaderboard's player, with its hybrid's action
+    (skill or formation scores); with the policy's weights zeroed its deterministic action is 0,
+    so it plays the scripted team exactly."""
+    import gymnasium as gym
     import torch
     from stable_baselines3 import PPO
 
     from mavsoccer.agents.checkpoints import save_checkpoint
     from mavsoccer.agents.policy_agent import checkpoint_agent
 
-    wrapper = _wrapper()
+    wrapper = SkillTeamWrapper(gym.make(OMNI_SOCCER_5V5, match_seconds=2.0), name=hybrid)
     model = PPO("MlpPolicy", wrapper, n_steps=16, batch_size=16, device="cpu")
     with torch.no_grad():
         for p in model.policy.action_net.parameters():
             p.zero_()
     path = save_checkpoint(model, tmp_path / "model.zip", "ppo", "MlpPolicy", {}, None,
-                           {"env_id": OMNI_SOCCER_5V5, "hybrid": "skill_team",
+                           {"env_id": OMNI_SOCCER_5V5, "hybrid": hybrid,
                             "base": "scripted_team", "algo": "ppo"})
     wrapper.close()
     env = _scripted_env()
     try:
         player = checkpoint_agent(env, path)
         assert isinstance(player, SkillTeamPlayer)
+        assert player.chooser.action_space == wrapper.action_space
         reference = _play(make_agent("scripted_team", env), env, seed=2, frames=20)
         played = _play(player, env, seed=2, frames=20)
     finally:
         env.close()
     for a, b in zip(reference, played, strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_a_formation_score_names_every_robots_skill_and_zero_is_the_scripted_team() -> None:
+    import gymnasium as gym
+
+    from mavsoccer.agents.skill_team import FORMATIONS
+
+    env = SkillTeamWrapper(gym.make(OMNI_SOCCER_5V5, match_seconds=2.0), name="skill_formation")
+    try:
+        env.reset(seed=4)
+        assert env.action_space.shape == (len(FORMATIONS),)
+        for k, formation in enumerate(FORMATIONS):
+            scores = np.full(len(FORMATIONS), -0.5, np.float32)
+            scores[k] = 0.5
+            env.step(scores)
+            assert [SKILLS[i] for i in env.agent.skills] == list(formation)
+        env.step(np.zeros(len(FORMATIONS), np.float32))  # ties go to formation 0
+        assert list(env.agent.skills) == [0] * 5
+    finally:
+        env.close()
+
+
+def test_a_formation_that_does_not_name_five_known_skills_is_refused() -> None:
+    from mavsoccer.agents.skill_team import SkillTeamSpec
+
+    with pytest.raises(ValueError, match="a formation names 5"):
+        SkillTeamSpec("bad", OMNI_SOCCER_5V5, "scripted_team", formations=(("keep",) * 4,))
+    with pytest.raises(ValueError, match="a formation names 5"):
+        SkillTeamSpec("bad", OMNI_SOCCER_5V5, "scripted_team",
+                      formations=(("keep", "chase", "chase", "chase", "dance"),))

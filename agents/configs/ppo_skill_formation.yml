@@ -1,0 +1,24 @@
+# PPO hyper-parameters of the skill_formation hybrid (agents/skill_team.py), RL Baselines3 Zoo's
+# format. Train with
+#   mavsoccer train OmniSoccer5v5-v0 --algo ppo --hybrid skill_formation \
+#       --config agents/configs/ppo_skill_formation.yml
+# One policy for the whole team scores 8 formations (FORMATIONS: each names every robot's
+# scripted skill) at 5 Hz (a decision = 6 camera frames; a 30 s match = 150 decisions), against
+# scripted_team, on the goals plus 0.05 per metre of ball advance. No formation has a head
+# start and the exploration noise is std 1 (log_std 0) on 8 scores, so the first matches try
+# every formation. 40k decisions are about 270 matches.
+mavsoccer/OmniSoccer5v5-v0:
+  n_timesteps: !!float 4e4
+  policy: MlpPolicy
+  n_envs: 1
+  env_kwargs: {match_seconds: 30.0}
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 600
+  batch_size: 150
+  n_epochs: 10
+  gamma: 0.97
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=0.0)"
