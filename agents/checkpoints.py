@@ -60,8 +60,11 @@ class CheckpointError(ValueError):
 
 
 def space_to_json(space: spaces.Space) -> dict[str, Any]:
+    if isinstance(space, spaces.Discrete):  # a choice among options (skill_team's formations)
+        return {"type": "Discrete", "n": int(space.n), "start": int(space.start)}
     if not isinstance(space, spaces.Box):
-        raise CheckpointError(f"only Box spaces are supported in checkpoints, got {space}")
+        raise CheckpointError(f"only Box and Discrete spaces are supported in checkpoints, "
+                              f"got {space}")
     return {
         "type": "Box",
         "shape": list(space.shape),
@@ -71,7 +74,9 @@ def space_to_json(space: spaces.Space) -> dict[str, Any]:
     }
 
 
-def space_from_json(spec: dict[str, Any]) -> spaces.Box:
+def space_from_json(spec: dict[str, Any]) -> spaces.Box | spaces.Discrete:
+    if isinstance(spec, dict) and spec.get("type") == "Discrete":
+        return spaces.Discrete(int(spec["n"]), start=int(spec.get("start", 0)))
     if not isinstance(spec, dict) or spec.get("type") != "Box":
         raise CheckpointError(f"unsupported space description {spec!r}")
     shape = tuple(int(n) for n in spec["shape"])
@@ -166,7 +171,7 @@ class Checkpoint:
         return space_from_json(self.meta["observation_space"])
 
     @property
-    def action_space(self) -> spaces.Box:
+    def action_space(self) -> spaces.Box | spaces.Discrete:
         return space_from_json(self.meta["action_space"])
 
 

@@ -39,15 +39,21 @@ class PolicyAgent:
         act_shape = self.checkpoint.action_space.shape
         env_obs = env.observation_space.shape
         env_act = env.action_space.shape
+        self.discrete = isinstance(self.checkpoint.action_space, gym.spaces.Discrete)
+        if self.discrete:  # a choice among options: plays only an env with the same choices
+            act_shape, env_act = (self.checkpoint.action_space.n,), (
+                (env.action_space.n,) if isinstance(env.action_space, gym.spaces.Discrete)
+                else (-1,))
         if len(obs_shape) != 1 or len(env_obs) != 1 or len(env_act) != 1:
-            raise ValueError("PolicyAgent supports flat Box observations and actions only")
+            raise ValueError("PolicyAgent supports flat Box observations and flat Box or "
+                             "Discrete actions only")
         hybrid = self.checkpoint.meta.get("hybrid")
         if env_obs == obs_shape and env_act == act_shape:
             self.robots = 0  # plays the env as trained
         elif hybrid:
             raise ValueError(f"checkpoint {self.checkpoint.path} is the residual of hybrid "
                              f"{hybrid!r}: play it with policy_agent.checkpoint_agent")
-        elif env_obs[0] % obs_shape[0] == 0 and (
+        elif not self.discrete and env_obs[0] % obs_shape[0] == 0 and (
             env_act[0] == env_obs[0] // obs_shape[0] * act_shape[0]
         ):
             self.robots = env_obs[0] // obs_shape[0]
@@ -77,6 +83,8 @@ class PolicyAgent:
             self._episode_start[:] = False
         else:
             action, _ = policy.predict(batch, deterministic=self.deterministic)
+        if self.discrete:
+            return int(np.asarray(action).reshape(-1)[0])
         return np.asarray(action, dtype=np.float32).reshape(-1)
 
 

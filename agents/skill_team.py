@@ -19,8 +19,9 @@ through) and the leaderboard player (``policy_agent.SkillTeamPlayer``), so they 
 - **action** ``Box(-1, 1, (5 x 6,))``: a score per robot and skill; each robot takes its
   best-scored skill, ``scripted`` with a head start of ``SCRIPTED_PRIOR``, so that a zero action
   (where PPO's policy starts) plays the scripted team exactly. A spec with ``formations``
-  (``skill_formation``) scores formations instead, ``Box(-1, 1, (K,))``: the best-scored of the
-  K names every robot's skill at once (formation 0 is the scripted team's own rules).
+  (``skill_formation``) chooses a formation instead, ``Discrete(K)``: the chosen one of the K
+  names every robot's skill at once (formation 0 is the scripted team's own rules; PPO's
+  categorical policy starts with every formation equally likely).
 - **reward**: the game's goals (+1 scored, -1 conceded) over the decision's six frames, plus in
   training only ``ball_progress`` x the ball's advance towards the opponent goal (m).
 - **episode**: one match (``match_seconds`` of the config's ``env_kwargs``) against the spec's
@@ -68,7 +69,6 @@ class SkillTeamSpec:
     # Team-level choice: each formation names every robot's skill (SKILLS names, goalkeeper
     # first); empty: a score per robot and skill.
     formations: tuple[tuple[str, ...], ...] = ()
-    scripted_prior: float = SCRIPTED_PRIOR  # head start of skill (or formation) 0
 
     def __post_init__(self) -> None:
         for formation in self.formations:
@@ -102,10 +102,10 @@ SKILL_TEAMS: dict[str, SkillTeamSpec] = {
         SkillTeamSpec("skill_team", OMNI_SOCCER_5V5, "scripted_team", "scripted_team",
                       ball_progress=0.05,
                       description="PPO choosing each robot's scripted skill at 5 Hz"),
-        # Every formation starts equally likely (no head start), so that PPO's first matches
-        # try them all.
+        # A categorical choice: every formation starts equally likely, so that PPO's first
+        # matches try them all.
         SkillTeamSpec("skill_formation", OMNI_SOCCER_5V5, "scripted_team", "scripted_team",
-                      ball_progress=0.05, formations=FORMATIONS, scripted_prior=0.0,
+                      ball_progress=0.05, formations=FORMATIONS,
                       description="PPO choosing the team's formation of scripted skills at "
                                   "5 Hz"),
     )
@@ -121,13 +121,14 @@ class SkillChooser:
         if self.m != 5:
             raise ValueError(f"the skill team plays 5 a side, this game has {self.m}")
         spec = spec if spec is not None else SKILL_TEAMS["skill_team"]
-        self.prior = spec.scripted_prior
         self.formations = np.array([[SKILLS.index(s) for s in f] for f in spec.formations],
                                    dtype=int).reshape(len(spec.formations), self.m)
         self.scale = np.array([agent.field.length / 2, agent.field.width / 2])
         self.observation_space = spaces.Box(-2.0, 2.0, (N_FEATURES,), np.float32)
-        n_scores = len(self.formations) if len(self.formations) else self.m * len(SKILLS)
-        self.action_space = spaces.Box(-1.0, 1.0, (n_scores,), np.float32)
+        if len(self.formations):
+            self.action_space: spaces.Space = spaces.Discrete(len(self.formations))
+        else:
+            self.action_space = spaces.Box(-1.0, 1.0, (self.m * len(SKILLS),), np.float32)
 
     def features(self, scene: TeamScene) -> np.ndarray:
         poses = scene.poses
@@ -138,15 +139,18 @@ class SkillChooser:
         out = np.concatenate(parts).astype(np.float32)
         return np.clip(np.nan_to_num(out, nan=0.0), -2.0, 2.0)
 
-    def skills(self, action: np.ndarray) -> np.ndarray:
-        scores = np.array(action, dtype=float).reshape(self.action_space.shape)
+    def skills(self, action: np.ndarray | int) -> np.ndarray:
+        if len(self.formations):
+            choice = np.asarray(action, dtype=float).reshape(-1)
+            if choice.size != 1 or not (0 <= choice[0] < len(self.formations)) or (
+                    choice[0] != np.floor(choice[0])):  # NaN fails the range test
+                raise ValueError(f"a formation is one of 0..{len(self.formations) - 1}, "
+                                 f"got {action!r}")
+            return self.formations[int(choice[0])].copy()
+        scores = np.array(action, dtype=float).reshape(self.m, len(SKILLS))
         if not np.all(np.isfinite(scores)):
             raise ValueError("the skill scores are not finite")
-        if len(self.formations):
-            scores[0] += self.prior
-            return self.formations[int(np.argmax(scores))].copy()
-        scores = scores.reshape(self.m, len(SKILLS))
-        scores[:, 0] += self.prior
+        scores[:, 0] += SCRIPTED_PRIOR
         return np.argmax(scores, axis=1)
 
 

@@ -2,11 +2,14 @@
 # format. Train with
 #   mavsoccer train OmniSoccer5v5-v0 --algo ppo --hybrid skill_formation \
 #       --config agents/configs/ppo_skill_formation.yml
-# One policy for the whole team scores 8 formations (FORMATIONS: each names every robot's
-# scripted skill) at 5 Hz (a decision = 6 camera frames; a 30 s match = 150 decisions), against
-# scripted_team, on the goals plus 0.05 per metre of ball advance. No formation has a head
-# start and the exploration noise is std 1 (log_std 0) on 8 scores, so the first matches try
-# every formation. 40k decisions are about 270 matches.
+# One policy for the whole team chooses one of 8 formations (FORMATIONS: each names every
+# robot's scripted skill; a categorical action, every formation equally likely at the start) at
+# 5 Hz (a decision = 6 camera frames; a 30 s match = 150 decisions), against scripted_team, on
+# the goals plus 0.05 per metre of ball advance. 40k decisions are about 270 matches.
+# Tried first, the formations as 8 Gaussian scores with the best-scored taken (log_std 0), seed
+# 0, 40,200 decisions (34 min): on 40 validation matches (20 a side, seeds from 3,000,000)
+# +0.25 [-0.03, +0.55] goals a match against scripted_team, its choices still spread over every
+# formation (27 % the scripted team's, 25 % the two markers').
 mavsoccer/OmniSoccer5v5-v0:
   n_timesteps: !!float 4e4
   policy: MlpPolicy
@@ -21,4 +24,4 @@ mavsoccer/OmniSoccer5v5-v0:
   learning_rate: !!float 3e-4
   ent_coef: 0.0
   clip_range: 0.2
-  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=0.0)"
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh)"

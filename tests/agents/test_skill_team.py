@@ -102,8 +102,9 @@ def test_the_wrapper_decides_at_5_hz_and_a_zero_action_is_the_scripted_team() ->
 @pytest.mark.parametrize("hybrid", ["skill_team", "skill_formation"])
 def test_the_player_of_a_checkpoint_plays_as_trained(tmp_path, hybrid: str) -> None:
     """A skill-team checkpoint loads into the leaderboard's player, with its hybrid's action
-    (skill or formation scores); with the policy's weights zeroed its deterministic action is 0,
-    so it plays the scripted team exactly."""
+    (skill scores, or a formation); with the policy's weights zeroed its deterministic action is
+    0 (every score 0; every formation equally likely, the first taken), so it plays the scripted
+    team exactly."""
     import gymnasium as gym
     import torch
     from stable_baselines3 import PPO
@@ -133,7 +134,7 @@ def test_the_player_of_a_checkpoint_plays_as_trained(tmp_path, hybrid: str) -> N
         np.testing.assert_array_equal(a, b)
 
 
-def test_a_formation_score_names_every_robots_skill_and_zero_is_the_scripted_team() -> None:
+def test_a_formation_names_every_robots_skill_and_formation_0_is_the_scripted_team() -> None:
     import gymnasium as gym
 
     from mavsoccer.agents.skill_team import FORMATIONS
@@ -141,14 +142,15 @@ def test_a_formation_score_names_every_robots_skill_and_zero_is_the_scripted_tea
     env = SkillTeamWrapper(gym.make(OMNI_SOCCER_5V5, match_seconds=2.0), name="skill_formation")
     try:
         env.reset(seed=4)
-        assert env.action_space.shape == (len(FORMATIONS),)
+        assert env.action_space == gym.spaces.Discrete(len(FORMATIONS))
         for k, formation in enumerate(FORMATIONS):
-            scores = np.full(len(FORMATIONS), -0.5, np.float32)
-            scores[k] = 0.5
-            env.step(scores)
+            env.step(k)
             assert [SKILLS[i] for i in env.agent.skills] == list(formation)
-        env.step(np.zeros(len(FORMATIONS), np.float32))  # ties go to formation 0
-        assert list(env.agent.skills) == [0] * 5
+        env.step(np.int64(0))
+        assert list(env.agent.skills) == [0] * 5  # formation 0: the scripted team's rules
+        for bad in (len(FORMATIONS), -1, 1.5, float("nan"), [0, 1]):
+            with pytest.raises(ValueError, match="a formation is one of"):
+                env.step(bad)
     finally:
         env.close()
 
