@@ -101,8 +101,13 @@ class ZooEntry:
 
     @property
     def kind(self) -> str:
-        """``"single"`` for a one-env agent, ``"team"`` for a 5v5 team policy."""
-        return self.meta.get("kind", "single")
+        """``"team"`` for an entry that plays the 5v5 game as a team (the self-play policy on
+        each robot, or a skill team's choice for all five), ``"single"`` for a one-env agent."""
+        from mavsoccer.envs import OMNI_SOCCER_5V5
+
+        if self.meta.get("kind") == "team" or self.env_id == OMNI_SOCCER_5V5:
+            return "team"
+        return "single"
 
     @property
     def provenance(self) -> Provenance:

@@ -6,6 +6,15 @@
 # robot's scripted skill; a categorical action, every formation equally likely at the start) at
 # 5 Hz (a decision = 6 camera frames; a 30 s match = 150 decisions), against scripted_team, on
 # the goals plus 0.05 per metre of ball advance. 40k decisions are about 270 matches.
+# This recipe, seeds 0 and 1 (the zoo's ppo-skill_formation-OmniSoccer5v5), 40,200 decisions
+# each in 2,312 s and 2,329 s (39 min, the two sharing the machine's two cores): on 40
+# validation matches (20 a side, seeds from 3,000,000) against scripted_team +0.30 [+0.05,
+# +0.55] and +0.35 [+0.05, +0.63] goals a match. Seed 0 settled on a keeper with pressers
+# (keep, scripted, chase, chase, support 23 % of its decisions; keep + four chasers 23 %), seed 1
+# on the scripted team with two extra pressers (33 %) or two markers (32 %). Leaderboard (20
+# held-out seeds a side): +0.60 [+0.33, +0.88] against scripted_team. Fixed formations on 20
+# held-out seeds a side: two extra pressers +0.83, a defender, a wing and a presser +0.63; the
+# learned choice is not ahead of the best fixed formation.
 # Tried first, the formations as 8 Gaussian scores with the best-scored taken (log_std 0), seed
 # 0, 40,200 decisions (34 min): on 40 validation matches (20 a side, seeds from 3,000,000)
 # +0.25 [-0.03, +0.55] goals a match against scripted_team, its choices still spread over every
