@@ -39,20 +39,21 @@ class PolicyAgent:
         act_shape = self.checkpoint.action_space.shape
         env_obs = env.observation_space.shape
         env_act = env.action_space.shape
+        # A choice among options (a skill team's formation) plays only the env it was trained
+        # on: the same observation and the same choices.
         self.discrete = isinstance(self.checkpoint.action_space, gym.spaces.Discrete)
-        if self.discrete:  # a choice among options: plays only an env with the same choices
-            act_shape, env_act = (self.checkpoint.action_space.n,), (
-                (env.action_space.n,) if isinstance(env.action_space, gym.spaces.Discrete)
-                else (-1,))
-        if len(obs_shape) != 1 or len(env_obs) != 1 or len(env_act) != 1:
+        if len(obs_shape) != 1 or len(env_obs) != 1 or (
+                not self.discrete and (len(act_shape) != 1 or len(env_act) != 1)):
             raise ValueError("PolicyAgent supports flat Box observations and flat Box or "
                              "Discrete actions only")
         hybrid = self.checkpoint.meta.get("hybrid")
-        if env_obs == obs_shape and env_act == act_shape:
+        if env_obs == obs_shape and (env.action_space == self.checkpoint.action_space
+                                     if self.discrete else env_act == act_shape):
             self.robots = 0  # plays the env as trained
         elif hybrid:
-            raise ValueError(f"checkpoint {self.checkpoint.path} is the residual of hybrid "
-                             f"{hybrid!r}: play it with policy_agent.checkpoint_agent")
+            raise ValueError(f"checkpoint {self.checkpoint.path} is the policy of hybrid "
+                             f"{hybrid!r} and plays on its own spaces: play it with "
+                             f"policy_agent.checkpoint_agent")
         elif not self.discrete and env_obs[0] % obs_shape[0] == 0 and (
             env_act[0] == env_obs[0] // obs_shape[0] * act_shape[0]
         ):
@@ -60,7 +61,8 @@ class PolicyAgent:
         else:
             raise ValueError(
                 f"checkpoint {self.checkpoint.path} was trained on observations {obs_shape} and "
-                f"actions {act_shape}; this env has {env_obs} and {env_act}"
+                f"actions {self.checkpoint.action_space}; this env has {env_obs} and "
+                f"{env.action_space}"
             )
         self._state: Any = None
         self._episode_start = np.ones((max(self.robots, 1),), dtype=bool)

@@ -163,3 +163,26 @@ def test_a_formation_that_does_not_name_five_known_skills_is_refused() -> None:
     with pytest.raises(ValueError, match="a formation names 5"):
         SkillTeamSpec("bad", OMNI_SOCCER_5V5, "scripted_team",
                       formations=(("keep", "chase", "chase", "chase", "dance"),))
+
+
+def test_a_formation_checkpoint_refuses_an_env_with_other_actions(tmp_path) -> None:
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    from mavsoccer.agents.checkpoints import save_checkpoint
+    from mavsoccer.agents.policy_agent import PolicyAgent, _Spaces
+
+    wrapper = SkillTeamWrapper(gym.make(OMNI_SOCCER_5V5, match_seconds=2.0),
+                               name="skill_formation")
+    model = PPO("MlpPolicy", wrapper, n_steps=16, batch_size=16, device="cpu")
+    path = save_checkpoint(model, tmp_path / "model.zip", "ppo", "MlpPolicy", {}, None,
+                           {"env_id": OMNI_SOCCER_5V5, "hybrid": "skill_formation",
+                            "base": "scripted_team", "algo": "ppo"})
+    observations = wrapper.observation_space
+    wrapper.close()
+    choice = PolicyAgent(_Spaces(observations, gym.spaces.Discrete(8)), path).act(
+        np.zeros(observations.shape, np.float32), {})
+    assert isinstance(choice, int) and 0 <= choice < 8
+    for other in (gym.spaces.Discrete(7), gym.spaces.Box(-1.0, 1.0, (8,), np.float32)):
+        with pytest.raises(ValueError, match="play it with policy_agent.checkpoint_agent"):
+            PolicyAgent(_Spaces(observations, other), path)
