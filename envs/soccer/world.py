@@ -7,8 +7,9 @@ model turns each robot's velocity and wheel set-points into a new body velocity 
 traction impulses bounded by mu N dt) and into the world frame; kicker and dribbler act on the
 ball (and back on the robot); the ball's rolling resistance is applied; every robot's velocity
 is written to pybullet, and pybullet steps the contacts. A robot that no contact pushed moved
-exactly x + v dt and turned omega dt (pybullet integrates the same way; ``advance_poses``), so
-only the robots in contact, and the ball unless it lay still, are read back. A robot's velocity
+exactly x + v dt and turned omega dt (pybullet integrates the same way; ``advance_poses``), and
+so does a ball that nothing can reach within the step (``frame_kernels.ball_clear``), so only the
+robots in contact, and the ball near a body or a wall, are read back. A robot's velocity
 after a collision is what the next drive step starts from, so collisions, pushing and the
 wheels' grip interact.
 
@@ -54,7 +55,8 @@ from mavsoccer.envs.soccer.drive import (
     VariationConfig,
     draw_variation,
 )
-from mavsoccer.envs.soccer.field import FieldGeometry, line_up_poses
+from mavsoccer.envs.soccer.field import FieldGeometry, line_up_poses, wall_boxes
+from mavsoccer.envs.soccer.frame_kernels import ball_clear
 from mavsoccer.envs.soccer.kicker import BallHandling
 from mavsoccer.envs.soccer.traction import TractionModel, advance_poses, set_robot_state
 from mavsoccer.envs.soccer.world_commands import (
@@ -71,6 +73,12 @@ __all__ = ["SoccerWorld"]
 # The state is checked for leaving the plane (and for NaN) every this many substeps
 # (world_truth.WorldTruth._keep_planar).
 DRIFT_CHECK_EVERY = 32
+# A ball farther than this (plus both bodies' travel in the step) from every other body can have
+# no contact point in the step: Bullet keeps a contact point only while the bodies are closer
+# than its contact breaking threshold, 0.02 m (``gContactBreakingThreshold``,
+# bullet3/src/BulletCollision/NarrowPhaseCollision/btPersistentManifold.cpp); more than twice
+# that, to spare any shape margin.
+BALL_CLEAR_MARGIN = 0.05
 
 # The defaults of the constructor (frozen dataclasses).
 DEFAULT_ROBOT = RobotConfig()
@@ -118,6 +126,12 @@ class SoccerWorld(WorldTruth):
         self._wheel_bounds = bounds(-robot.max_wheel_speed, robot.max_wheel_speed)
         self._kick_bounds = bounds(0.0, robot.kick_max_speed)
         self.recorder: list | None = None
+        # The wall boxes' centres and half extents in the plane, and the reaches of the ball's
+        # clearance test (frame_kernels.ball_clear).
+        self._wall_planar = np.array([[b.centre[0], b.centre[1], b.half_extents[0],
+                                       b.half_extents[1]] for b in wall_boxes(field)])
+        self._ball_reach = (robot.radius + ball.radius + BALL_CLEAR_MARGIN,
+                            ball.radius + BALL_CLEAR_MARGIN)
         self._closed = True
         self.client_id = p.connect(p.DIRECT)
         self._closed = False
@@ -295,8 +309,16 @@ class SoccerWorld(WorldTruth):
         else:
             ball_written = None
             ball_moved = ball_vel[2] != 0.0  # it lies still, unless it moves up or down
+        ball_free = False
         if ball_written is not None:
             reset_velocity(ball_id, ball_written, (0.0, 0.0, 0.0), physicsClientId=cid)
+            # A ball that nothing can touch in this step moves exactly x + v dt at the written
+            # velocity (pybullet's integration; measured bit for bit), so it need not be read.
+            if not reacted:
+                position = self._ball_pos
+                ball_free = ball_clear(self._body, position[0], position[1], ball_written[0],
+                                       ball_written[1], self.physics_dt, *self._ball_reach,
+                                       self._wall_planar)
         if self.recorder is not None:
             self.recorder.append((velocities[0::3], velocities[1::3], velocities[2::3],
                                   ball_written))
@@ -309,16 +331,16 @@ class SoccerWorld(WorldTruth):
         # changed nothing (friction is bounded by the normal impulse). The ball is read unless
         # it lay still, nothing was written to it and no contact pushed it (continuous
         # collision detection may stop a moving ball short).
+        # (c[1], c[2]: the two bodies; c[8]: distance; c[9]: normal force.)
         index = self._body_index
         pushed = set(reacted)
-        for c in p.getContactPoints(physicsClientId=cid):
-            if c[9] > 0.0 or c[8] < 0.0:
-                for body in (c[1], c[2]):
-                    i = index.get(body)
-                    if i is not None:
-                        pushed.add(i)
-                    elif body == ball_id:
-                        ball_moved = True
+        for body in {body for c in p.getContactPoints(physicsClientId=cid)
+                     if c[9] > 0.0 or c[8] < 0.0 for body in (c[1], c[2])}:
+            i = index.get(body)
+            if i is not None:
+                pushed.add(i)
+            elif body == ball_id:
+                ball_moved = True
         ids, state = self._robot_ids, self._body
         get_pose, get_velocity = p.getBasePositionAndOrientation, p.getBaseVelocity
         for i in pushed:
@@ -326,7 +348,13 @@ class SoccerWorld(WorldTruth):
             linear_v, angular_v = get_velocity(ids[i], physicsClientId=cid)
             set_robot_state(state, i, position[0], position[1], position[2], orientation[2],
                             orientation[3], linear_v[0], linear_v[1], angular_v[2])
-        if ball_moved:
+        if ball_free:
+            dt, position = self.physics_dt, self._ball_pos
+            self._ball_pos = (position[0] + ball_written[0] * dt,
+                              position[1] + ball_written[1] * dt,
+                              position[2] + ball_written[2] * dt)
+            self._ball_vel = ball_written
+        elif ball_moved:
             self._ball_pos = get_pose(ball_id, physicsClientId=cid)[0]
             self._ball_vel = get_velocity(ball_id, physicsClientId=cid)[0]
         if not self._steps % DRIFT_CHECK_EVERY:

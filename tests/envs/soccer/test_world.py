@@ -358,6 +358,40 @@ def test_run_frame_is_step_substeps_without_the_checks_and_copies_alike():
             copied.close()
 
 
+def test_a_ball_rolling_clear_of_everything_is_not_read_and_stays_pybullets(monkeypatch):
+    """A ball rolling where nothing can touch it within a step moves exactly x + v dt at the
+    written velocity, so the world computes it instead of reading it back; its state is still
+    pybullet's, bit for bit, at every substep, and it is read again near the wall it rolls to."""
+    world = SoccerWorld(field_preset("paper"), n_per_team=1)
+    try:
+        cid, ball = world.client_id, world._ball_id
+        real_pose = p.getBasePositionAndOrientation
+        reads = []
+
+        def counting_pose(body, physicsClientId):
+            if body == ball:
+                reads.append(world.time)
+            return real_pose(body, physicsClientId=physicsClientId)
+
+        poses = np.array([[-1.5, -1.0, 0.0], [1.5, -1.0, np.pi]])
+        world.reset(np.random.default_rng(3), poses, np.array([0.0, 0.0]),
+                    ball_velocity=np.array([0.0, 3.0]))
+        monkeypatch.setattr(p, "getBasePositionAndOrientation", counting_pose)
+        ys = []
+        for _ in range(240):
+            world.step_substep(np.zeros((2, 3)))
+            ys.append(world.ball_position[1])
+            position, _ = real_pose(ball, physicsClientId=cid)
+            velocity, _ = p.getBaseVelocity(ball, physicsClientId=cid)
+            assert tuple(world.ball_position) == position
+            assert tuple(world.ball_velocity) == velocity
+        # It rolls to the side wall (2.3 m away), read only from near it on, and comes back.
+        assert max(ys) > world.field.boundary_half_width - 0.1 and ys[-1] < max(ys)
+        assert reads and min(reads) > 0.5
+    finally:
+        world.close()
+
+
 def test_the_ball_state_is_pybullets_own_also_while_it_lies_still(monkeypatch):
     """The world reads the ball back unless it lay still with nothing written to it and no
     contact pushing it; its state is pybullet's after every substep: lying still while the
