@@ -17,6 +17,14 @@ ppo:
   # own_approach 1, ball_credit 3, spacing 0.02; envs/soccer/rewards.py), same schedule, seed 0:
   # its evaluation against idle (2 matches a side every 200k steps) read 0.00, 0.00, +0.25,
   # +0.25, +0.25, +0.25 goals a match up to 1.2M steps, no better than this recipe; stopped there.
+  # Self-play PPO started from the imitation student (agents/imitation.py, default config; its
+  # policy weights and observation statistics; a fresh critic; net [256, 256], log_std -1.5, lr
+  # 1e-4, clip 0.1; reward goal 5, ball_progress 1, own_approach 0.2, ball_credit 2; idle for 1M
+  # steps, then its snapshots with random as the anchor half the time), 2M steps, 19 min, seed 0:
+  # its evaluation against idle (4 matches every 200k steps) read 0.00 to +0.38 goals a match,
+  # no trend; on 20 validation matches (10 a side) +0.15 [0.00, +0.30] against idle and +0.05
+  # [0.00, +0.15] against random, where the student it started from read +0.45 [+0.25, +0.65]
+  # and -0.15 [-0.35, +0.05]: fine-tuning lost what imitation gave.
   mavsoccer/OmniSoccer5v5-v0:
     eval_freq: 200000
     selfplay:
