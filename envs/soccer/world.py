@@ -314,6 +314,9 @@ class SoccerWorld(WorldTruth):
             reset_velocity(ball_id, ball_written, (0.0, 0.0, 0.0), physicsClientId=cid)
             # A ball that nothing can touch in this step moves exactly x + v dt at the written
             # velocity (pybullet's integration; measured bit for bit), so it need not be read.
+            # The robots' travel counts at their written velocities; a robot that a collision
+            # in this step speeds up by more than the margin per step (6 m/s at 120 Hz) could
+            # reach a ball the test called clear.
             if not reacted:
                 position = self._ball_pos
                 ball_free = ball_clear(self._body, position[0], position[1], ball_written[0],
@@ -330,7 +333,7 @@ class SoccerWorld(WorldTruth):
         # kicker or dribbler pushed, are read back; a speculative point that took no impulse
         # changed nothing (friction is bounded by the normal impulse). The ball is read unless
         # it lay still, nothing was written to it and no contact pushed it (continuous
-        # collision detection may stop a moving ball short).
+        # collision detection may stop a moving ball short), or it was clear of everything.
         # (c[1], c[2]: the two bodies; c[8]: distance; c[9]: normal force.)
         index = self._body_index
         pushed = set(reacted)
@@ -353,7 +356,9 @@ class SoccerWorld(WorldTruth):
             self._ball_pos = (position[0] + ball_written[0] * dt,
                               position[1] + ball_written[1] * dt,
                               position[2] + ball_written[2] * dt)
-            self._ball_vel = ball_written
+            # + 0.0 as pybullet's velocity update does (v + a zero impulse): a ball that stopped
+            # moving in -x or -y holds +0.0 there, not the -0.0 of the friction product.
+            self._ball_vel = (ball_written[0] + 0.0, ball_written[1] + 0.0, 0.0)
         elif ball_moved:
             self._ball_pos = get_pose(ball_id, physicsClientId=cid)[0]
             self._ball_vel = get_velocity(ball_id, physicsClientId=cid)[0]

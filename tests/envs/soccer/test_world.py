@@ -388,6 +388,17 @@ def test_a_ball_rolling_clear_of_everything_is_not_read_and_stays_pybullets(monk
         # It rolls to the side wall (2.3 m away), read only from near it on, and comes back.
         assert max(ys) > world.field.boundary_half_width - 0.1 and ys[-1] < max(ys)
         assert reads and min(reads) > 0.5
+        # A slow ball rolling in -x, -y comes to rest in the open: its state is still pybullet's
+        # to the bit (zeros of pybullet's sign, not the -0.0 of a friction product).
+        world.reset(np.random.default_rng(4), poses, np.array([0.3, 0.5]),
+                    ball_velocity=np.array([-0.2, -0.3]))
+        for _ in range(240):
+            world.step_substep(np.zeros((2, 3)))
+            position, _ = real_pose(ball, physicsClientId=cid)
+            velocity, _ = p.getBaseVelocity(ball, physicsClientId=cid)
+            assert np.array(world.ball_position).tobytes() == np.array(position).tobytes()
+            assert np.array(world.ball_velocity).tobytes() == np.array(velocity).tobytes()
+        assert not world.ball_velocity.any()  # it stopped
     finally:
         world.close()
 
