@@ -183,11 +183,13 @@ def _cmd_imitate(args: argparse.Namespace) -> int:
     for name in ("demo_matches", "dagger_matches", "epochs"):
         inputs.check_count(getattr(args, name), "--" + name.replace("_", "-"))
     inputs.check_count(args.dagger_rounds, "--dagger-rounds", minimum=0)
+    for width in args.net_arch:
+        inputs.check_count(width, "--net-arch")
     out = Path(args.out or f"runs/OmniSoccer5v5-v0/imitation/{args.seed}")
     inputs.check_output_dir(out, "--out")
     config = ImitationConfig(demo_matches=args.demo_matches, dagger_rounds=args.dagger_rounds,
                              dagger_matches=args.dagger_matches, epochs=args.epochs,
-                             seed=args.seed)
+                             net_arch=tuple(args.net_arch), seed=args.seed)
     path, history = train_imitation(config, out, progress=not args.no_progress)
     print(f"imitation: {history[-1]['rows']} labelled robot frames in "
           f"{history[-1]['wall_time_s']:.0f} s -> {path}")
@@ -399,6 +401,9 @@ def build_parser() -> argparse.ArgumentParser:
     im.add_argument("--dagger-rounds", type=int, default=defaults.dagger_rounds)
     im.add_argument("--dagger-matches", type=int, default=defaults.dagger_matches)
     im.add_argument("--epochs", type=int, default=defaults.epochs)
+    im.add_argument("--net-arch", type=int, nargs="+", metavar="WIDTH",
+                    default=list(defaults.net_arch), help="the policy's hidden layer widths "
+                    f"(default {' '.join(map(str, defaults.net_arch))})")
     im.add_argument("--no-progress", action="store_true")
     im.set_defaults(func=_cmd_imitate)
 

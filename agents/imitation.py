@@ -69,6 +69,9 @@ class ImitationConfig:
             raise ValueError("demo_matches must be >= 1, dagger_rounds and dagger_matches >= 0")
         if self.match_seconds <= 0 or self.epochs < 1 or self.batch_size < 1:
             raise ValueError("match_seconds, epochs and batch_size must be positive")
+        if not self.net_arch or any(int(w) < 1 for w in self.net_arch):
+            raise ValueError(f"net_arch must be one or more layer widths >= 1, got "
+                             f"{self.net_arch}")
         unknown = set(self.opponents) - {"idle", "random", "scripted_team"}
         if not self.opponents or unknown:
             raise ValueError(f"opponents must be some of idle, random, scripted_team; got "

@@ -61,3 +61,7 @@ def test_bad_configs_are_refused():
         ImitationConfig(opponents=("nobody",))
     with pytest.raises(ValueError, match="demo_matches"):
         ImitationConfig(demo_matches=0)
+    with pytest.raises(ValueError, match="net_arch"):
+        ImitationConfig(net_arch=())
+    with pytest.raises(ValueError, match="net_arch"):
+        ImitationConfig(net_arch=(256, 0))
