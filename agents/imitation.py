@@ -38,7 +38,8 @@ from gymnasium import spaces
 
 from mavsoccer.envs import OMNI_SOCCER_5V5
 
-__all__ = ["ImitationConfig", "TeamDataset", "collect_match", "train_imitation"]
+__all__ = ["ImitationConfig", "TeamDataset", "collect_match", "imitation_command",
+           "train_imitation"]
 
 DATA_SEED_BASE = 20_000  # below evaluate.VALIDATION_SEED_BASE (500 000)
 
@@ -271,7 +272,8 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
         refit(k, play(config.dagger_matches, _Student(model, mean, std), f"DAgger round {k}"))
 
     meta = {"env_id": OMNI_SOCCER_5V5, "kind": "team", "robots": 5, "algo": "ppo",
-            "seed": config.seed,
+            "seed": config.seed, "command": imitation_command(config),
+            "timesteps": history[-1]["rows"],  # labelled robot frames
             "imitation": {**asdict(config), "opponents": list(config.opponents),
                           "net_arch": list(config.net_arch)},
             "rounds": history, "wall_time_s": round(time.perf_counter() - started, 1),
@@ -284,6 +286,13 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
     (run_dir / "meta.json").write_text(json.dumps(meta, indent=2))
     plot_rounds(history, run_dir / "learning_curve.png")
     return path, history
+
+
+def imitation_command(config: ImitationConfig) -> str:
+    """The ``mavsoccer imitate`` command line that runs ``config`` (its flags' part of it)."""
+    return (f"mavsoccer imitate --seed {config.seed} --demo-matches {config.demo_matches} "
+            f"--dagger-rounds {config.dagger_rounds} --dagger-matches {config.dagger_matches} "
+            f"--epochs {config.epochs} --net-arch {' '.join(map(str, config.net_arch))}")
 
 
 def plot_rounds(history: Sequence[dict[str, Any]], out: Path) -> Path:

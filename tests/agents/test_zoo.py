@@ -31,19 +31,47 @@ def test_the_zoo_holds_every_required_agent():
         assert ENTRIES[name].env_id == env_id
 
 
+# Entries learnt by imitation (agents/imitation.py) record an ImitationConfig, not an RL Zoo3 run.
+TRAINED = sorted(n for n, e in ENTRIES.items() if "imitation" not in e.meta)
+IMITATED = sorted(n for n, e in ENTRIES.items() if "imitation" in e.meta)
+
+
 @pytest.mark.parametrize("name", sorted(ENTRIES))
 def test_an_entry_records_how_it_was_made(name):
     entry = ENTRIES[name]
-    for key in ("env_id", "seed", "timesteps", "wall_time_s", "command", "config"):
+    record = "imitation" if name in IMITATED else "config"
+    for key in ("env_id", "seed", "timesteps", "wall_time_s", "command", record):
         assert key in entry.meta, f"{name}/meta.json lacks {key}"
     assert entry.meta["timesteps"] > 0 and entry.meta["wall_time_s"] > 0
-    assert (entry.folder / "config.yaml").is_file()
     assert (entry.folder / "learning_curve.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # The model is one of ours: its description is plain data inside the zip.
-    assert read_checkpoint_meta(entry.checkpoint)["algo"] == entry.meta["config"]["algo"]
+    algo = entry.meta["algo"] if name in IMITATED else entry.meta["config"]["algo"]
+    assert read_checkpoint_meta(entry.checkpoint)["algo"] == algo
+    if name not in IMITATED:
+        assert (entry.folder / "config.yaml").is_file()
 
 
-@pytest.mark.parametrize("name", sorted(ENTRIES))
+@pytest.mark.parametrize("name", IMITATED)
+def test_an_imitated_entry_records_the_config_and_command_that_remake_it(name):
+    from mavsoccer.agents.imitation import ImitationConfig, imitation_command
+
+    meta = ENTRIES[name].meta
+    record = dict(meta["imitation"])
+    record["opponents"], record["net_arch"] = tuple(record["opponents"]), tuple(record["net_arch"])
+    config = ImitationConfig(**record)
+    assert meta["command"] == imitation_command(config)
+    # The command is one the CLI takes, with this config's values.
+    from mavsoccer.agents.cli import build_parser
+
+    args = build_parser().parse_args(meta["command"].split()[1:])
+    assert (args.seed, args.demo_matches, args.dagger_rounds, args.dagger_matches, args.epochs,
+            tuple(args.net_arch)) == (config.seed, config.demo_matches, config.dagger_rounds,
+                                      config.dagger_matches, config.epochs, config.net_arch)
+    assert meta["timesteps"] == meta["rounds"][-1]["rows"]
+    assert len(meta["rounds"]) == config.dagger_rounds + 1
+
+
+@pytest.mark.parametrize("name", TRAINED)
 def test_an_entry_names_its_config_and_its_record_loads_as_an_rl_zoo3_file(name):
     from mavsoccer.agents.recipe import CONFIG_DIR, load_train_config
 
@@ -83,7 +111,7 @@ def test_an_entry_plays_the_task_the_leaderboard_scores(name):
 
 
 def test_install_run_copies_a_run_and_refuses_one_without_a_model(tmp_path):
-    source = next(iter(ENTRIES.values())) if ENTRIES else pytest.skip("empty zoo")
+    source = ENTRIES[TRAINED[0]] if TRAINED else pytest.skip("no trained entry")
     run = tmp_path / "run"
     run.mkdir()
     for file in ("model.zip", "meta.json", "config.yaml", "learning_curve.png"):
