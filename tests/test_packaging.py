@@ -61,8 +61,12 @@ def test_wheel_ships_configs_zoo_and_the_console_script(wheel):
     for config in configs:
         assert f"mavsoccer/agents/configs/{config.name}" in names
     # The shipped checkpoints travel with the package: the leaderboard needs no training.
+    # Every file of every entry (an imitated entry has no RL Zoo3 config.yaml: tests/agents/
+    # test_zoo.py says which files each kind of entry must have).
     for model in sorted((ROOT / "agents" / "zoo").glob("*/model.zip")):
-        for file in ("model.zip", "meta.json", "config.yaml"):
+        files = {f.name for f in model.parent.iterdir() if f.is_file()}
+        assert {"model.zip", "meta.json"} <= files
+        for file in sorted(files):
             assert f"mavsoccer/agents/zoo/{model.parent.name}/{file}" in names
     entry_points = next(n for n in names if n.endswith("entry_points.txt"))
     text = wheel.read(entry_points).decode()
