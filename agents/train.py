@@ -164,12 +164,24 @@ def _experiment(config: TrainConfig, seed: int, run_dir: Path, config_path: Path
 def _restore_evaluations(experiment: Any, run_dir: Path) -> None:
     """A resumed run's EvalCallback continues the first stages' curve and best score (it would
     otherwise overwrite ``evaluations.npz`` and ``best_model.zip`` with its own)."""
+    import warnings
+    import zipfile
+
     from stable_baselines3.common.callbacks import EvalCallback
 
     path = run_dir / "evaluations.npz"
     if not path.is_file():
         return
-    data = np.load(path)
+    try:
+        data = dict(np.load(path))
+        timesteps, results, lengths = data["timesteps"], data["results"], data["ep_lengths"]
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError, KeyError) as err:
+        # SB3's EvalCallback writes the file in place, so a run killed while it wrote leaves
+        # it cut short; the checkpoint itself is whole, so the run goes on with a fresh curve.
+        warnings.warn(f"{path} is unreadable ({err}); the resumed run's evaluation curve "
+                      "starts afresh", RuntimeWarning, stacklevel=2)
+        return
+    data = {"timesteps": timesteps, "results": results, "ep_lengths": lengths}
     for callback in experiment.callbacks:
         if isinstance(callback, EvalCallback):
             callback.evaluations_timesteps = [int(t) for t in data["timesteps"]]

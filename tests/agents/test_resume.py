@@ -203,3 +203,30 @@ def test_a_killed_run_resumes_from_its_last_checkpoint(mav_ppo, tmp_path):
     assert result.timesteps == state["timesteps"] == killed_at + 2 * ROLLOUT
     assert state["log"][-1]["learning_rate"] == pytest.approx(
         LR0 * (1 - state["timesteps"] / (100 * ROLLOUT)), abs=1e-12)
+
+
+def test_a_cut_short_evaluation_file_does_not_stop_a_resume(tmp_path):
+    """A kill while SB3's EvalCallback writes evaluations.npz leaves it cut short: the resume
+    warns and starts the curve afresh; a whole file is carried into the callback."""
+    import numpy as np
+    from stable_baselines3.common.callbacks import EvalCallback
+
+    from mavsoccer.agents.train import _restore_evaluations
+
+    class _Experiment:
+        def __init__(self) -> None:
+            self.callbacks = [EvalCallback.__new__(EvalCallback)]
+            self.callbacks[0].evaluations_timesteps = []
+
+    path = tmp_path / "evaluations.npz"
+    np.savez(path, timesteps=np.array([64, 128]), results=np.array([[1.0, 2.0], [3.0, 5.0]]),
+             ep_lengths=np.array([[10, 10], [12, 12]]))
+    whole = _Experiment()
+    _restore_evaluations(whole, tmp_path)
+    assert whole.callbacks[0].evaluations_timesteps == [64, 128]
+    assert whole.callbacks[0].best_mean_reward == 4.0
+    path.write_bytes(path.read_bytes()[:40])  # cut short
+    cut = _Experiment()
+    with pytest.warns(RuntimeWarning, match="unreadable"):
+        _restore_evaluations(cut, tmp_path)
+    assert cut.callbacks[0].evaluations_timesteps == []
