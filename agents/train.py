@@ -173,22 +173,21 @@ def _restore_evaluations(experiment: Any, run_dir: Path) -> None:
     if not path.is_file():
         return
     try:
-        data = dict(np.load(path))
-        timesteps, results, lengths = data["timesteps"], data["results"], data["ep_lengths"]
+        with np.load(path) as data:  # every array read here, inside the try
+            timesteps, results, lengths = data["timesteps"], data["results"], data["ep_lengths"]
     except (zipfile.BadZipFile, OSError, ValueError, EOFError, KeyError) as err:
         # SB3's EvalCallback writes the file in place, so a run killed while it wrote leaves
         # it cut short; the checkpoint itself is whole, so the run goes on with a fresh curve.
         warnings.warn(f"{path} is unreadable ({err}); the resumed run's evaluation curve "
                       "starts afresh", RuntimeWarning, stacklevel=2)
         return
-    data = {"timesteps": timesteps, "results": results, "ep_lengths": lengths}
     for callback in experiment.callbacks:
         if isinstance(callback, EvalCallback):
-            callback.evaluations_timesteps = [int(t) for t in data["timesteps"]]
-            callback.evaluations_results = [list(r) for r in data["results"]]
-            callback.evaluations_length = [list(r) for r in data["ep_lengths"]]
-            if len(data["results"]):
-                callback.best_mean_reward = float(np.max(np.mean(data["results"], axis=1)))
+            callback.evaluations_timesteps = [int(t) for t in timesteps]
+            callback.evaluations_results = [list(r) for r in results]
+            callback.evaluations_length = [list(r) for r in lengths]
+            if len(results):
+                callback.best_mean_reward = float(np.max(np.mean(results, axis=1)))
 
 
 def resolve_run(env_id: str, algo: str, config_path: Path | str | None, timesteps: int | None,
