@@ -32,23 +32,27 @@ falls from 8.0 (4) and 2.8 (8) to 1.6 (32) and 1.2 deg (64 and more). At 0.4 m/s
 
 Why the reduction stays below the chapter's 5x: the firmware ramp (``RobotConfig.
 max_acceleration`` 4 m/s^2) is above the robot's traction limit, so every start slips and the
-heading jumps during the ramp. The circle calibration aims through that transient, which
-repeats on one robot, but (i) the open-loop robot integrates what is left of its rotation rate
-(the camera fit's noise, about 0.4 deg/s per run, and what three runs leave: the mean circle
-error over the calibration was 5.06, 1.99, 0.79 deg after 0, 1, 2 corrections), (ii) the
-transient changes quickly with the direction (on robot 21 the chord turned 1.4-1.8 times as far
-as the command), so the map's 10 deg steps leave interpolation error (72 directions instead of
-36: 4.5x instead of 4.2x on robots 201-202, 10 directions, an earlier step rule), and (iii)
-faster starts slip longer and repeat less (1.6x at 1.1 m/s). With a camera heading instead (the
-previous default) the heading jump is caught about 10 frames late: over the steady part alone
-that map cut ``drift_deg`` 3.7x, the 1 m circle only 1.7x. With the ramp at 3.5 / 3 / 2 m/s^2
-(a world change, every agent alike, measured with the previous default) ``drift_deg`` fell 3.3x
-/ 4.0x / 4.8x and the 1 m circle 2.1x / 3.1x / 5.1x, but a gentler ramp changes every start and
-stop: at 3 m/s^2, on one of three go-to seeds the naive go-to controller overshot 1.5 cm under
-the chapter's latency and 8.6 cm without it (the stopping problem of Fig. 13 gone), the MLP go-
-to agent's mean overshoot was 0.11 m against the naive 0.18 m (not cut to a third), and robot
-2's stage-2 drift at 0.5 m/s varied by only 0.2 deg (std) over phi
-(tests/baselines/test_naive_drive_goto.py, test_latency_agents.py,
+heading jumps during the ramp. The circle calibration aims through that transient, which repeats
+on one robot, but (i) the open-loop robot integrates what is left of its rotation rate (the
+camera fit's noise, about 0.4 deg/s per run, and what three runs leave: the mean circle error
+over the calibration was 5.06, 1.99, 0.79 deg after 0, 1, 2 corrections), (ii) the transient
+changes quickly with the direction (on robot 21 the chord turned 1.4-1.8 times as far as the
+command), so the map's 10 deg steps leave interpolation error (72 directions instead of 36: 4.5x
+instead of 4.2x on robots 201-202, 10 directions, an earlier step rule), and (iii) faster starts
+slip longer and repeat less (1.6x at 1.1 m/s). With a camera heading instead (the previous
+default) the heading jump is caught about 10 frames late: over the steady part alone that map
+cut ``drift_deg`` 3.7x, the 1 m circle only 1.7x. More calibration helps little: on the
+development robots 101-106, where the defaults (36 directions, three runs each) cut
+``drift_deg`` 3.52x, eight runs per direction gave 3.80x, 72 directions with four runs 3.88x and
+with eight 3.87x (the 1 m circle 3.85x, 4.00x, 4.36x, 4.21x), at two to five times the
+calibration runs; the circle error of the calibration itself levels off at about 0.2 deg after
+four runs. With the ramp at 3.5 / 3 / 2 m/s^2 (a world change, every agent alike, measured with
+the previous default) ``drift_deg`` fell 3.3x / 4.0x / 4.8x and the 1 m circle 2.1x / 3.1x /
+5.1x, but a gentler ramp changes every start and stop: at 3 m/s^2, on one of three go-to seeds
+the naive go-to controller overshot 1.5 cm under the chapter's latency and 8.6 cm without it
+(the stopping problem of Fig. 13 gone), the MLP go-to agent's mean overshoot was 0.11 m against
+the naive 0.18 m (not cut to a third), and robot 2's stage-2 drift at 0.5 m/s varied by only 0.2
+deg (std) over phi (tests/baselines/test_naive_drive_goto.py, test_latency_agents.py,
 tests/envs/soccer/test_world_drift.py fail), so the ramp stays at 4 m/s^2.
 """
 

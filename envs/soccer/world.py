@@ -9,9 +9,14 @@ ball (and back on the robot); the ball's rolling resistance is applied; every ro
 is written to pybullet, and pybullet steps the contacts. A robot that no contact pushed moved
 exactly x + v dt and turned omega dt (pybullet integrates the same way; ``advance_poses``), and
 so does a ball that nothing can reach within the step (``frame_kernels.ball_clear``), so only the
-robots in contact, and the ball near a body or a wall, are read back. A robot's velocity
-after a collision is what the next drive step starts from, so collisions, pushing and the
-wheels' grip interact.
+robots in contact, and the ball near a body or a wall, are read back. A substep in which no
+two bodies can touch (``frame_kernels.bodies_apart``: every gap wider than a margin plus both
+bodies' travel, or both at rest; nobody kicking or dribbling; no contact impulse in pybullet's
+last step) skips pybullet altogether: the world moves every body itself, and writes the moved
+ones back to pybullet before its next step, contact query or placement (``_sync_bullet``);
+``skip_free_steps = False`` steps pybullet every substep. Runs of such substeps go compiled
+(``frame_kernels.free_substeps``). A robot's velocity after a collision is what the next
+drive step starts from, so collisions, pushing and the wheels' grip interact.
 
 API: ``reset``, ``step_substep`` / ``step_substeps`` / ``step_frame`` (checked commands),
 ``run_substeps`` / ``run_frame`` (unchecked, for the game loop), truth, placements and contact
@@ -56,9 +61,13 @@ from mavsoccer.envs.soccer.drive import (
     draw_variation,
 )
 from mavsoccer.envs.soccer.field import FieldGeometry, line_up_poses, wall_boxes
-from mavsoccer.envs.soccer.frame_kernels import ball_clear
+from mavsoccer.envs.soccer.frame_kernels import ball_clear, bodies_apart, free_substeps
 from mavsoccer.envs.soccer.kicker import BallHandling
-from mavsoccer.envs.soccer.traction import TractionModel, advance_poses, set_robot_state
+from mavsoccer.envs.soccer.traction import (
+    TractionModel,
+    advance_poses,
+    set_robot_state,
+)
 from mavsoccer.envs.soccer.world_commands import (
     bounds,
     check_commands,
@@ -126,12 +135,15 @@ class SoccerWorld(WorldTruth):
         self._wheel_bounds = bounds(-robot.max_wheel_speed, robot.max_wheel_speed)
         self._kick_bounds = bounds(0.0, robot.kick_max_speed)
         self.recorder: list | None = None
+        # False: pybullet steps every substep, even one in which nothing can touch (_substep).
+        self.skip_free_steps = True
         # The wall boxes' centres and half extents in the plane, and the reaches of the ball's
         # clearance test (frame_kernels.ball_clear).
         self._wall_planar = np.array([[b.centre[0], b.centre[1], b.half_extents[0],
                                        b.half_extents[1]] for b in wall_boxes(field)])
         self._ball_reach = (robot.radius + ball.radius + BALL_CLEAR_MARGIN,
                             ball.radius + BALL_CLEAR_MARGIN)
+        self._radii = np.array([robot.radius, ball.radius])  # frame_kernels.bodies_apart
         self._closed = True
         self.client_id = p.connect(p.DIRECT)
         self._closed = False
@@ -188,6 +200,14 @@ class SoccerWorld(WorldTruth):
         # robot, rather than two new tuples per robot and substep.
         self._out_linear, self._out_angular = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
         self._chosen = np.empty(self.n_robots, dtype=np.int64)  # near_requests' output
+        # Substeps in which no two bodies can touch skip pybullet (see _substep); then its copy
+        # of the robots marked dirty, and of the ball if ``_ball_stale``, lags the world's
+        # until ``_sync_bullet``. ``_written``: the robot velocities pybullet holds; ``_quiet``:
+        # no contact pushed anything in pybullet's last step (no impulse to warm-start from).
+        self._stale = self._ball_stale = False
+        self._dirty = np.zeros(self.n_robots, dtype=np.bool_)
+        self._written = np.zeros(3 * self.n_robots)
+        self._quiet = True
         self._read()
 
     # ------------------------------------------------------------------------- stepping
@@ -236,6 +256,9 @@ class SoccerWorld(WorldTruth):
         self._log.call("run_frame", setpoints, kick, dribble)
         substep = self._substep
         if kick is None:
+            if self.skip_free_steps and self.recorder is None:
+                self._run_free(setpoints)
+                return
             for row in setpoints:
                 substep(row, None)
             return
@@ -276,12 +299,46 @@ class SoccerWorld(WorldTruth):
         for _ in range(self.substeps_per_frame):
             substep(setpoints, chosen)
 
+    def _run_free(self, setpoints: np.ndarray) -> None:
+        """The substeps of ``setpoints`` (S, n, 3), nobody kicking or dribbling: those in which
+        nothing can touch and the ball lies still run compiled in one call
+        (``frame_kernels.free_substeps``: what ``_substep`` does when it skips pybullet), the
+        others through ``_substep``; the same results, bit for bit."""
+        model = self._model
+        total, i = setpoints.shape[0], 0
+        while i < total:
+            ball_vel = self._ball_vel
+            if not (self._quiet and ball_vel[0] == 0.0 and ball_vel[1] == 0.0
+                    and ball_vel[2] == 0.0):
+                self._substep(setpoints[i], None)
+                i += 1
+                continue
+            # Stop at the plane check's step, which _finish_step makes.
+            stop = min(total, i + DRIFT_CHECK_EVERY - self._steps % DRIFT_CHECK_EVERY)
+            position = self._ball_pos
+            done = free_substeps(model.matrices, model.params, model.wheels, model.body,
+                                 setpoints, i, stop, model.out, model.constants, self._written,
+                                 self._dirty, position[0], position[1], self._radii,
+                                 BALL_CLEAR_MARGIN, self._wall_planar)
+            if done:
+                self._stale = True
+                self._steps += done - 1
+                self._finish_step(advanced=True)
+                i += done
+            if i < stop:  # substep i's drive step ran; pybullet finishes it
+                self._after_drive(model.out, None)
+                i += 1
+
     def _substep(self, setpoints: np.ndarray, asked: list | None) -> None:
         """One physics step towards ``setpoints`` (n, 3) with the kick and dribble requests
         ``asked`` (world_commands.requests; None: none)."""
-        model, cid = self._model, self.client_id
-        reset_velocity = p.resetBaseVelocity
-        velocities = model.step(setpoints).tolist()  # vx0, vy0, omega0, vx1, ...
+        self._after_drive(self._model.step(setpoints), asked)
+
+    def _after_drive(self, out: np.ndarray, asked: list | None) -> None:
+        """The rest of ``_substep`` once the drive step has given the robots' world-frame
+        velocities ``out`` (3 n)."""
+        cid = self.client_id
+        velocities = out.tolist()  # vx0, vy0, omega0, vx1, ...
         ball_vel = self._ball_vel
         vx, vy = ball_vel[0], ball_vel[1]
         touched = kicked = False
@@ -290,12 +347,6 @@ class SoccerWorld(WorldTruth):
             vx, vy, touched, kicked = self._ball_handling.act(
                 asked, self._body, self._ball_pos, velocities, vx, vy,
                 self._steps * self.physics_dt, reacted)
-        linear, angular = self._out_linear, self._out_angular
-        values = iter(velocities)
-        for body, linear[0], linear[1], angular[2] in zip(self._robot_ids, values, values,
-                                                          values, strict=False):
-            reset_velocity(body, linear, angular, physicsClientId=cid)
-        ball_id = self._ball_id
         ball_moved = True
         if kicked:
             # The kick sets the ball's speed as it leaves the kicker; friction from the next
@@ -309,6 +360,36 @@ class SoccerWorld(WorldTruth):
         else:
             ball_written = None
             ball_moved = ball_vel[2] != 0.0  # it lies still, unless it moves up or down
+        if self.recorder is not None:
+            self.recorder.append((velocities[0::3], velocities[1::3], velocities[2::3],
+                                  ball_written))
+        # No contact can happen in this step (every gap wider than BALL_CLEAR_MARGIN plus both
+        # bodies' travel, or both at rest; nothing pushed in pybullet's last step, so no
+        # impulse to warm-start): pybullet would only move each body x + v dt, so the world
+        # does that itself and leaves pybullet's copy behind until a step needs it.
+        if (self.skip_free_steps and not asked and self._quiet
+                and not (ball_written is None and ball_moved)):
+            ball_v = (0.0, 0.0) if ball_written is None else ball_written
+            position = self._ball_pos
+            if bodies_apart(self._body, out, self._written, self._dirty, position[0],
+                            position[1], ball_v[0], ball_v[1], self.physics_dt,
+                            self._radii, BALL_CLEAR_MARGIN, self._wall_planar):
+                self._stale = True
+                if ball_written is not None:
+                    self._advance_ball(ball_written)
+                    self._ball_stale = True
+                self._finish_step()
+                return
+        if self._stale:
+            self._sync_bullet(velocities=False)
+        reset_velocity = p.resetBaseVelocity
+        linear, angular = self._out_linear, self._out_angular
+        values = iter(velocities)
+        for body, linear[0], linear[1], angular[2] in zip(self._robot_ids, values, values,
+                                                          values, strict=False):
+            reset_velocity(body, linear, angular, physicsClientId=cid)
+        self._written[:] = velocities
+        ball_id = self._ball_id
         ball_free = False
         if ball_written is not None:
             reset_velocity(ball_id, ball_written, (0.0, 0.0, 0.0), physicsClientId=cid)
@@ -322,13 +403,7 @@ class SoccerWorld(WorldTruth):
                 ball_free = ball_clear(self._body, position[0], position[1], ball_written[0],
                                        ball_written[1], self.physics_dt, *self._ball_reach,
                                        self._wall_planar)
-        if self.recorder is not None:
-            self.recorder.append((velocities[0::3], velocities[1::3], velocities[2::3],
-                                  ball_written))
         p.stepSimulation(physicsClientId=cid)
-        self._steps += 1
-        advance_poses(self._body, self.physics_dt)
-        self._truth = {}
         # The robots a contact point pushed (normal force > 0) or overlaps, and those the
         # kicker or dribbler pushed, are read back; a speculative point that took no impulse
         # changed nothing (friction is bounded by the normal impulse). The ball is read unless
@@ -337,46 +412,48 @@ class SoccerWorld(WorldTruth):
         # (c[1], c[2]: the two bodies; c[8]: distance; c[9]: normal force.)
         index = self._body_index
         pushed = set(reacted)
+        ball_pushed = False
         for body in {body for c in p.getContactPoints(physicsClientId=cid)
                      if c[9] > 0.0 or c[8] < 0.0 for body in (c[1], c[2])}:
             i = index.get(body)
             if i is not None:
                 pushed.add(i)
             elif body == ball_id:
-                ball_moved = True
+                ball_moved = ball_pushed = True
+        self._quiet = not (pushed or ball_pushed)
         ids, state = self._robot_ids, self._body
         get_pose, get_velocity = p.getBasePositionAndOrientation, p.getBaseVelocity
+        advance_poses(state, self.physics_dt)
         for i in pushed:
             position, orientation = get_pose(ids[i], physicsClientId=cid)
             linear_v, angular_v = get_velocity(ids[i], physicsClientId=cid)
             set_robot_state(state, i, position[0], position[1], position[2], orientation[2],
                             orientation[3], linear_v[0], linear_v[1], angular_v[2])
         if ball_free:
-            dt, position = self.physics_dt, self._ball_pos
-            self._ball_pos = (position[0] + ball_written[0] * dt,
-                              position[1] + ball_written[1] * dt,
-                              position[2] + ball_written[2] * dt)
-            # + 0.0 as pybullet's velocity update does (v + a zero impulse): a ball that stopped
-            # moving in -x or -y holds +0.0 there, not the -0.0 of the friction product.
-            self._ball_vel = (ball_written[0] + 0.0, ball_written[1] + 0.0, 0.0)
+            self._advance_ball(ball_written)
         elif ball_moved:
             self._ball_pos = get_pose(ball_id, physicsClientId=cid)[0]
             self._ball_vel = get_velocity(ball_id, physicsClientId=cid)[0]
+        self._finish_step(advanced=True)
+
+    def _advance_ball(self, velocity: tuple[float, float, float]) -> None:
+        """The ball moved x + v dt at ``velocity`` with no contact (pybullet's integration)."""
+        dt, position = self.physics_dt, self._ball_pos
+        self._ball_pos = (position[0] + velocity[0] * dt, position[1] + velocity[1] * dt,
+                          position[2] + velocity[2] * dt)
+        # + 0.0 as pybullet's velocity update does (v + a zero impulse): a ball that stopped
+        # moving in -x or -y holds +0.0 there, not the -0.0 of the friction product.
+        self._ball_vel = (velocity[0] + 0.0, velocity[1] + 0.0, 0.0)
+
+    def _finish_step(self, advanced: bool = False) -> None:
+        """The step's count, the robots' poses moved (unless ``advanced`` already), the truth
+        cache cleared and, every DRIFT_CHECK_EVERY steps, the plane checked."""
+        self._steps += 1
+        if not advanced:
+            advance_poses(self._body, self.physics_dt)
+        self._truth = {}
         if not self._steps % DRIFT_CHECK_EVERY:
             self._keep_planar()
-
-    def _read(self) -> None:
-        """Every robot's and the ball's state from pybullet."""
-        cid, state = self.client_id, self._body
-        get_pose, get_velocity = p.getBasePositionAndOrientation, p.getBaseVelocity
-        for i, body in enumerate(self._robot_ids):
-            position, orientation = get_pose(body, physicsClientId=cid)
-            linear, angular = get_velocity(body, physicsClientId=cid)
-            set_robot_state(state, i, position[0], position[1], position[2], orientation[2],
-                            orientation[3], linear[0], linear[1], angular[2])
-        self._ball_pos = get_pose(self._ball_id, physicsClientId=cid)[0]
-        self._ball_vel = get_velocity(self._ball_id, physicsClientId=cid)[0]
-        self._truth: dict[str, np.ndarray] = {}
 
     # ----------------------------------------------------------------- pickling, closing
     def __getstate__(self) -> dict:

@@ -1,6 +1,7 @@
-"""The soccer world's truth (read-only arrays), placements, contact queries and the guard that
-keeps every body in the plane: the parts of ``SoccerWorld`` that read or set its state between
-substeps (world.py steps it).
+"""The soccer world's truth (read-only arrays), placements, contact queries, pybullet's copy of
+the bodies (read in full, or brought up to date after substeps that skipped pybullet) and the
+guard that keeps every body in the plane: the parts of ``SoccerWorld`` that read or set its
+state between substeps (world.py steps it).
 
 Truth arrays are read-only numpy arrays, computed lazily after each substep (a cheap attribute
 read; a new array after every substep, so a reference you hold does not change). Placements and
@@ -14,7 +15,17 @@ import math
 import numpy as np
 import pybullet as p
 
-from mavsoccer.envs.soccer.traction import HEAD_C, HEAD_S, OMEGA, VX, VY, X, Y, Z
+from mavsoccer.envs.soccer.traction import (
+    HEAD_C,
+    HEAD_S,
+    OMEGA,
+    VX,
+    VY,
+    X,
+    Y,
+    Z,
+    set_robot_state,
+)
 
 __all__ = ["PLANE_TOLERANCE", "TILT_TOLERANCE", "TOUCH_DISTANCE", "WorldTruth"]
 
@@ -128,6 +139,7 @@ class WorldTruth:
         xy = self._planar("position", position)
         v = np.zeros(2) if velocity is None else self._planar("velocity", velocity)
         self._log.call("set_ball", xy, v)
+        self._sync_bullet()
         cid = self.client_id
         p.resetBasePositionAndOrientation(
             self._ball_id, (float(xy[0]), float(xy[1]), self.ball_config.radius),
@@ -147,6 +159,7 @@ class WorldTruth:
         if not all(math.isfinite(v) for v in (x, y, heading)):
             raise ValueError("pose must be finite")
         self._log.call("set_robot_pose", int(index), np.array([x, y, heading]))
+        self._sync_bullet()
         cid = self.client_id
         body = self._robot_ids[int(index)]
         p.resetBasePositionAndOrientation(
@@ -158,6 +171,7 @@ class WorldTruth:
 
     def _touching_pairs(self) -> list[tuple[int, int]]:
         self._log.call("_touching_pairs")  # the query refreshes pybullet's contact cache
+        self._sync_bullet()
         cid = self.client_id
         p.performCollisionDetection(physicsClientId=cid)
         return [(c[1], c[2]) for c in p.getContactPoints(physicsClientId=cid)
@@ -186,6 +200,49 @@ class WorldTruth:
                 found.add(index[other])
         return np.array(sorted(found), dtype=np.int64)
 
+    # ------------------------------------------------------------ pybullet's copy
+    def _sync_bullet(self, velocities: bool = True) -> None:
+        """Bring pybullet's copy of the bodies that steps without it left behind up to the
+        world's state (poses, and with ``velocities`` the velocities): before a pybullet step,
+        a contact query, a placement or a read of every body."""
+        if not self._stale:
+            return
+        self._stale = False
+        cid, state, ids = self.client_id, self._body, self._robot_ids
+        for i in np.flatnonzero(self._dirty).tolist():
+            x, y, z, c, s, vx, vy = state[i, 0:7].tolist()
+            half = 0.5 * math.atan2(s, c)
+            p.resetBasePositionAndOrientation(ids[i], (x, y, z),
+                                              (0.0, 0.0, math.sin(half), math.cos(half)),
+                                              physicsClientId=cid)
+            if velocities:
+                p.resetBaseVelocity(ids[i], (vx, vy, 0.0), (0.0, 0.0, float(state[i, OMEGA])),
+                                    physicsClientId=cid)
+        self._dirty[:] = False
+        if self._ball_stale:
+            self._ball_stale = False
+            orientation = p.getBasePositionAndOrientation(self._ball_id, physicsClientId=cid)[1]
+            p.resetBasePositionAndOrientation(self._ball_id, self._ball_pos, orientation,
+                                              physicsClientId=cid)
+            p.resetBaseVelocity(self._ball_id, self._ball_vel, (0.0, 0.0, 0.0),
+                                physicsClientId=cid)
+        if velocities:
+            self._written[:] = state[:, [VX, VY, OMEGA]].ravel()
+
+    def _read(self) -> None:
+        """Every robot's and the ball's state from pybullet."""
+        self._sync_bullet()
+        cid, state = self.client_id, self._body
+        get_pose, get_velocity = p.getBasePositionAndOrientation, p.getBaseVelocity
+        for i, body in enumerate(self._robot_ids):
+            position, orientation = get_pose(body, physicsClientId=cid)
+            linear, angular = get_velocity(body, physicsClientId=cid)
+            set_robot_state(state, i, position[0], position[1], position[2], orientation[2],
+                            orientation[3], linear[0], linear[1], angular[2])
+        self._ball_pos = get_pose(self._ball_id, physicsClientId=cid)[0]
+        self._ball_vel = get_velocity(self._ball_id, physicsClientId=cid)[0]
+        self._truth: dict[str, np.ndarray] = {}
+
     # ------------------------------------------------------------------------ the guard
     def _keep_planar(self) -> None:
         """Put back any robot that left the plane (z off, or tilted so that |qw + i qz|^2 =
@@ -199,6 +256,8 @@ class WorldTruth:
         off |= np.hypot(body[:, HEAD_C], body[:, HEAD_S]) < 1.0 - TILT_TOLERANCE
         cid = self.client_id
         fixed = False
+        if off.any() or abs(self._ball_pos[2] - self.ball_config.radius) > PLANE_TOLERANCE:
+            self._sync_bullet()
         for i in np.flatnonzero(off).tolist():
             half = math.atan2(body[i, HEAD_S], body[i, HEAD_C]) / 2
             p.resetBasePositionAndOrientation(

@@ -212,3 +212,58 @@ def test_ball_clear_is_every_gap_against_its_reach() -> None:
                              boxes) == expected
         seen.add(expected)
     assert seen == {True, False}
+
+
+def test_bodies_apart_is_every_pair_against_its_reach() -> None:
+    """The world's free-step test: true exactly when every pair (robot-robot, robot-wall,
+    robot-ball, ball-wall) is either farther apart than the margin plus both bodies' travel,
+    or both at rest and not overlapping; and then it marks dirty the robots that move or whose
+    velocity differs from the one written to pybullet (a straightforward evaluation over
+    random states, with robots and the ball often at rest)."""
+    rng = np.random.default_rng(12)
+    dt, margin = 1 / 120, 0.05
+    robot_r, ball_r = 0.09, 0.0215
+    seen, marked = set(), set()
+    for _ in range(600):
+        n = 4
+        body = np.zeros((n, 10))
+        body[:, :2] = rng.uniform(-2.0, 2.0, (n, 2))
+        velocities = rng.uniform(-2, 2, 3 * n) * (rng.random(3 * n) < 0.5)
+        written = np.where(rng.random(3 * n) < 0.7, velocities, rng.uniform(-1, 1, 3 * n))
+        boxes = np.column_stack([rng.uniform(-2.5, 2.5, (3, 2)), rng.uniform(0.01, 0.3, (3, 2))])
+        bx, by = rng.uniform(-2, 2, 2)
+        bvx, bvy = rng.uniform(-5, 5, 2) * (rng.random() < 0.5)
+        v = velocities.reshape(n, 3)
+        rest = [not v[i].any() for i in range(n)]
+        travel = [np.hypot(v[i, 0], v[i, 1]) * dt for i in range(n)]
+        ball_rest, ball_travel = bvx == 0 and bvy == 0, np.hypot(bvx, bvy) * dt
+
+        def apart(distance, reach, step, touch, at_rest):
+            return distance > (touch if at_rest else reach + step)
+
+        def off_box(x, y, box, reach, step, touch, at_rest):
+            grow = touch if at_rest else reach + step
+            return abs(x - box[0]) > box[2] + grow or abs(y - box[1]) > box[3] + grow
+
+        expected = all(
+            apart(np.hypot(*(body[i, :2] - body[j, :2])), 2 * robot_r + margin,
+                  travel[i] + travel[j], 2 * robot_r, rest[i] and rest[j])
+            for i in range(n) for j in range(i + 1, n))
+        expected &= all(off_box(body[i, 0], body[i, 1], b, robot_r + margin, travel[i],
+                                robot_r, rest[i]) for i in range(n) for b in boxes)
+        expected &= all(apart(np.hypot(body[i, 0] - bx, body[i, 1] - by),
+                              robot_r + ball_r + margin, travel[i] + ball_travel,
+                              robot_r + ball_r, rest[i] and ball_rest) for i in range(n))
+        expected &= all(off_box(bx, by, b, ball_r + margin, ball_travel, ball_r, ball_rest)
+                        for b in boxes)
+        dirty = np.zeros(n, dtype=np.bool_)
+        got = fk.bodies_apart(body, velocities, written, dirty, bx, by, bvx, bvy, dt,
+                              np.array([robot_r, ball_r]), margin, boxes)
+        assert got == expected
+        should = [bool(v[i].any() or (v[i] != written.reshape(n, 3)[i]).any())
+                  for i in range(n)] if expected else [False] * n
+        assert dirty.tolist() == should
+        seen.add(expected)
+        marked |= {(r, d) for r, d in zip(rest, should, strict=True)} if expected else set()
+    assert seen == {True, False}
+    assert (True, True) in marked  # a robot at rest whose written velocity was not zero

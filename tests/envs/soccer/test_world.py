@@ -361,8 +361,10 @@ def test_run_frame_is_step_substeps_without_the_checks_and_copies_alike():
 def test_a_ball_rolling_clear_of_everything_is_not_read_and_stays_pybullets(monkeypatch):
     """A ball rolling where nothing can touch it within a step moves exactly x + v dt at the
     written velocity, so the world computes it instead of reading it back; its state is still
-    pybullet's, bit for bit, at every substep, and it is read again near the wall it rolls to."""
+    pybullet's, bit for bit, at every substep, and it is read again near the wall it rolls to.
+    (Pybullet steps every substep here; test_world_free_steps.py covers the steps it skips.)"""
     world = SoccerWorld(field_preset("paper"), n_per_team=1)
+    world.skip_free_steps = False
     try:
         cid, ball = world.client_id, world._ball_id
         real_pose = p.getBasePositionAndOrientation
@@ -406,8 +408,10 @@ def test_a_ball_rolling_clear_of_everything_is_not_read_and_stays_pybullets(monk
 def test_the_ball_state_is_pybullets_own_also_while_it_lies_still(monkeypatch):
     """The world reads the ball back unless it lay still with nothing written to it and no
     contact pushing it; its state is pybullet's after every substep: lying still while the
-    robots drive about (not read), then pushed by a robot, rolling, dribbled and kicked."""
+    robots drive about (not read), then pushed by a robot, rolling, dribbled and kicked.
+    (Pybullet steps every substep here, as above.)"""
     world = SoccerWorld(field_preset("paper"), n_per_team=2)
+    world.skip_free_steps = False
     try:
         cid = world.client_id
         real_pose = p.getBasePositionAndOrientation
