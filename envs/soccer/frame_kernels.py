@@ -177,8 +177,8 @@ def _box_apart(x, y, box, reach, travel, touch, at_rest):  # pragma: no cover - 
 
 
 @njit(cache=True)
-def bodies_apart(body, velocities, written, dirty, ball_x, ball_y, ball_vx, ball_vy, dt,
-                 radii, margin, boxes):  # pragma: no cover - compiled
+def bodies_apart(body, velocities, dirty, ball_x, ball_y, ball_vx, ball_vy, dt, radii, margin,
+                 boxes):  # pragma: no cover - compiled
     """Whether no two bodies of the world (robots: ``body``'s x, y columns 0, 1 and the step's
     world velocities ``velocities`` (3 n: vx, vy, omega); the ball at (``ball_x``, ``ball_y``)
     moving at (``ball_vx``, ``ball_vy``); the wall boxes ``boxes`` (k, 4)) can touch in the
@@ -186,9 +186,8 @@ def bodies_apart(body, velocities, written, dirty, ball_x, ball_y, ball_vx, ball
     are at rest and apart (``radii``: robot, ball). Then pybullet's step could change nothing
     but move every body x + v dt, which the world does itself.
 
-    If so, ``dirty`` (n, bool) marks, in addition, every robot whose pybullet copy this step
-    leaves behind: it moves or turns, or its velocity differs from ``written`` (3 n, the last
-    velocities written to pybullet)."""
+    If so, ``dirty`` (n, bool) marks, in addition, every robot whose pybullet pose this step
+    leaves behind: it moves or turns."""
     n = body.shape[0]
     robot_r, ball_r = radii[0], radii[1]
     ball_rest = ball_vx == 0.0 and ball_vy == 0.0
@@ -216,16 +215,14 @@ def bodies_apart(body, velocities, written, dirty, ball_x, ball_y, ball_vx, ball
                           ball_rest):
             return False
     for i in range(n):
-        for a in range(3):
-            v = velocities[3 * i + a]
-            if v != 0.0 or v != written[3 * i + a]:
-                dirty[i] = True
+        if velocities[3 * i] != 0.0 or velocities[3 * i + 1] != 0.0 or velocities[3 * i + 2] != 0.0:
+            dirty[i] = True
     return True
 
 
 @njit(cache=True)
 def free_substeps(matrices, wheel_params, wheels, body, setpoints, first, stop, out, constants,
-                  written, dirty, ball_x, ball_y, radii, margin, boxes):  # pragma: no cover
+                  dirty, ball_x, ball_y, radii, margin, boxes):  # pragma: no cover
     """The world's substeps ``first`` .. ``stop - 1`` of ``setpoints`` (S, n, 3) while no two
     bodies can touch (``bodies_apart``; the ball lies still at (``ball_x``, ``ball_y``)): each
     the drive step (``traction.frame_step``) and every robot moved x + v dt
@@ -236,8 +233,8 @@ def free_substeps(matrices, wheel_params, wheels, body, setpoints, first, stop, 
     done = 0
     for k in range(first, stop):
         frame_step(matrices, wheel_params, wheels, body, setpoints[k], out, constants)
-        if not bodies_apart(body, out, written, dirty, ball_x, ball_y, 0.0, 0.0, dt, radii,
-                            margin, boxes):
+        if not bodies_apart(body, out, dirty, ball_x, ball_y, 0.0, 0.0, dt, radii, margin,
+                            boxes):
             return done
         advance_poses(body, dt)
         done += 1

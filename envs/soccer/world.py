@@ -202,11 +202,10 @@ class SoccerWorld(WorldTruth):
         self._chosen = np.empty(self.n_robots, dtype=np.int64)  # near_requests' output
         # Substeps in which no two bodies can touch skip pybullet (see _substep); then its copy
         # of the robots marked dirty, and of the ball if ``_ball_stale``, lags the world's
-        # until ``_sync_bullet``. ``_written``: the robot velocities pybullet holds; ``_quiet``:
-        # no contact pushed anything in pybullet's last step (no impulse to warm-start from).
+        # until ``_sync_bullet``. ``_quiet``: no contact pushed anything in pybullet's last
+        # step (no impulse to warm-start from).
         self._stale = self._ball_stale = False
         self._dirty = np.zeros(self.n_robots, dtype=np.bool_)
-        self._written = np.zeros(3 * self.n_robots)
         self._quiet = True
         self._read()
 
@@ -317,16 +316,16 @@ class SoccerWorld(WorldTruth):
             stop = min(total, i + DRIFT_CHECK_EVERY - self._steps % DRIFT_CHECK_EVERY)
             position = self._ball_pos
             done = free_substeps(model.matrices, model.params, model.wheels, model.body,
-                                 setpoints, i, stop, model.out, model.constants, self._written,
-                                 self._dirty, position[0], position[1], self._radii,
-                                 BALL_CLEAR_MARGIN, self._wall_planar)
+                                 setpoints, i, stop, model.out, model.constants, self._dirty,
+                                 position[0], position[1], self._radii, BALL_CLEAR_MARGIN,
+                                 self._wall_planar)
             if done:
                 self._stale = True
                 self._steps += done - 1
                 self._finish_step(advanced=True)
                 i += done
-            if i < stop:  # substep i's drive step ran; pybullet finishes it
-                self._after_drive(model.out, None)
+            if i < stop:  # substep i's drive step ran, and it is not free: pybullet finishes it
+                self._after_drive(model.out, None, free=False)
                 i += 1
 
     def _substep(self, setpoints: np.ndarray, asked: list | None) -> None:
@@ -334,9 +333,9 @@ class SoccerWorld(WorldTruth):
         ``asked`` (world_commands.requests; None: none)."""
         self._after_drive(self._model.step(setpoints), asked)
 
-    def _after_drive(self, out: np.ndarray, asked: list | None) -> None:
+    def _after_drive(self, out: np.ndarray, asked: list | None, free: bool = True) -> None:
         """The rest of ``_substep`` once the drive step has given the robots' world-frame
-        velocities ``out`` (3 n)."""
+        velocities ``out`` (3 n); ``free=False``: the free-step test has failed already."""
         cid = self.client_id
         velocities = out.tolist()  # vx0, vy0, omega0, vx1, ...
         ball_vel = self._ball_vel
@@ -367,11 +366,11 @@ class SoccerWorld(WorldTruth):
         # bodies' travel, or both at rest; nothing pushed in pybullet's last step, so no
         # impulse to warm-start): pybullet would only move each body x + v dt, so the world
         # does that itself and leaves pybullet's copy behind until a step needs it.
-        if (self.skip_free_steps and not asked and self._quiet
+        if (free and self.skip_free_steps and not asked and self._quiet
                 and not (ball_written is None and ball_moved)):
             ball_v = (0.0, 0.0) if ball_written is None else ball_written
             position = self._ball_pos
-            if bodies_apart(self._body, out, self._written, self._dirty, position[0],
+            if bodies_apart(self._body, out, self._dirty, position[0],
                             position[1], ball_v[0], ball_v[1], self.physics_dt,
                             self._radii, BALL_CLEAR_MARGIN, self._wall_planar):
                 self._stale = True
@@ -388,7 +387,6 @@ class SoccerWorld(WorldTruth):
         for body, linear[0], linear[1], angular[2] in zip(self._robot_ids, values, values,
                                                           values, strict=False):
             reset_velocity(body, linear, angular, physicsClientId=cid)
-        self._written[:] = velocities
         ball_id = self._ball_id
         ball_free = False
         if ball_written is not None:
@@ -434,7 +432,10 @@ class SoccerWorld(WorldTruth):
         elif ball_moved:
             self._ball_pos = get_pose(ball_id, physicsClientId=cid)[0]
             self._ball_vel = get_velocity(ball_id, physicsClientId=cid)[0]
-        self._finish_step(advanced=True)
+        self._steps += 1  # _finish_step, inline
+        self._truth = {}
+        if not self._steps % DRIFT_CHECK_EVERY:
+            self._keep_planar()
 
     def _advance_ball(self, velocity: tuple[float, float, float]) -> None:
         """The ball moved x + v dt at ``velocity`` with no contact (pybullet's integration)."""

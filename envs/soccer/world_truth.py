@@ -203,22 +203,24 @@ class WorldTruth:
     # ------------------------------------------------------------ pybullet's copy
     def _sync_bullet(self, velocities: bool = True) -> None:
         """Bring pybullet's copy of the bodies that steps without it left behind up to the
-        world's state (poses, and with ``velocities`` the velocities): before a pybullet step,
-        a contact query, a placement or a read of every body."""
+        world's state: the poses of the robots that moved (and of the ball, if it did), and
+        with ``velocities`` every robot's velocity (before a contact query, a placement or a
+        read of every body; a pybullet step writes them itself)."""
         if not self._stale:
             return
         self._stale = False
         cid, state, ids = self.client_id, self._body, self._robot_ids
         for i in np.flatnonzero(self._dirty).tolist():
-            x, y, z, c, s, vx, vy = state[i, 0:7].tolist()
+            x, y, z, c, s = state[i, 0:5].tolist()
             half = 0.5 * math.atan2(s, c)
             p.resetBasePositionAndOrientation(ids[i], (x, y, z),
                                               (0.0, 0.0, math.sin(half), math.cos(half)),
                                               physicsClientId=cid)
-            if velocities:
-                p.resetBaseVelocity(ids[i], (vx, vy, 0.0), (0.0, 0.0, float(state[i, OMEGA])),
-                                    physicsClientId=cid)
         self._dirty[:] = False
+        if velocities:
+            for i, (vx, vy, omega) in enumerate(state[:, [VX, VY, OMEGA]].tolist()):
+                p.resetBaseVelocity(ids[i], (vx, vy, 0.0), (0.0, 0.0, omega),
+                                    physicsClientId=cid)
         if self._ball_stale:
             self._ball_stale = False
             orientation = p.getBasePositionAndOrientation(self._ball_id, physicsClientId=cid)[1]
@@ -226,8 +228,6 @@ class WorldTruth:
                                               physicsClientId=cid)
             p.resetBaseVelocity(self._ball_id, self._ball_vel, (0.0, 0.0, 0.0),
                                 physicsClientId=cid)
-        if velocities:
-            self._written[:] = state[:, [VX, VY, OMEGA]].ravel()
 
     def _read(self) -> None:
         """Every robot's and the ball's state from pybullet."""

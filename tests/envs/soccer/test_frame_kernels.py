@@ -217,9 +217,9 @@ def test_ball_clear_is_every_gap_against_its_reach() -> None:
 def test_bodies_apart_is_every_pair_against_its_reach() -> None:
     """The world's free-step test: true exactly when every pair (robot-robot, robot-wall,
     robot-ball, ball-wall) is either farther apart than the margin plus both bodies' travel,
-    or both at rest and not overlapping; and then it marks dirty the robots that move or whose
-    velocity differs from the one written to pybullet (a straightforward evaluation over
-    random states, with robots and the ball often at rest)."""
+    or both at rest and not overlapping; and then it marks dirty the robots that move or turn
+    (a straightforward evaluation over random states, with robots and the ball often at
+    rest)."""
     rng = np.random.default_rng(12)
     dt, margin = 1 / 120, 0.05
     robot_r, ball_r = 0.09, 0.0215
@@ -229,7 +229,6 @@ def test_bodies_apart_is_every_pair_against_its_reach() -> None:
         body = np.zeros((n, 10))
         body[:, :2] = rng.uniform(-2.0, 2.0, (n, 2))
         velocities = rng.uniform(-2, 2, 3 * n) * (rng.random(3 * n) < 0.5)
-        written = np.where(rng.random(3 * n) < 0.7, velocities, rng.uniform(-1, 1, 3 * n))
         boxes = np.column_stack([rng.uniform(-2.5, 2.5, (3, 2)), rng.uniform(0.01, 0.3, (3, 2))])
         bx, by = rng.uniform(-2, 2, 2)
         bvx, bvy = rng.uniform(-5, 5, 2) * (rng.random() < 0.5)
@@ -257,13 +256,12 @@ def test_bodies_apart_is_every_pair_against_its_reach() -> None:
         expected &= all(off_box(bx, by, b, ball_r + margin, ball_travel, ball_r, ball_rest)
                         for b in boxes)
         dirty = np.zeros(n, dtype=np.bool_)
-        got = fk.bodies_apart(body, velocities, written, dirty, bx, by, bvx, bvy, dt,
+        got = fk.bodies_apart(body, velocities, dirty, bx, by, bvx, bvy, dt,
                               np.array([robot_r, ball_r]), margin, boxes)
         assert got == expected
-        should = [bool(v[i].any() or (v[i] != written.reshape(n, 3)[i]).any())
-                  for i in range(n)] if expected else [False] * n
+        should = [bool(v[i].any()) for i in range(n)] if expected else [False] * n
         assert dirty.tolist() == should
         seen.add(expected)
-        marked |= {(r, d) for r, d in zip(rest, should, strict=True)} if expected else set()
+        marked |= set(should) if expected else set()
     assert seen == {True, False}
-    assert (True, True) in marked  # a robot at rest whose written velocity was not zero
+    assert marked == {True, False}  # clear states with robots moving and robots at rest
