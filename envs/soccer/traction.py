@@ -55,7 +55,15 @@ from numba import njit
 
 from mavsoccer.envs.soccer.drive import GRAVITY, RobotConfig, RobotVariation
 
-__all__ = ["TractionModel", "drive_step", "frame_step", "set_robot_state"]
+__all__ = [
+    "TractionModel",
+    "advance_poses",
+    "bodies_apart",
+    "drive_step",
+    "frame_step",
+    "free_substeps",
+    "set_robot_state",
+]
 
 # Per-wheel parameters, wheel_params[k, row, i].
 RADIUS, KEEP, GAMMA, BETA, INTEGRAL_GAIN, R2_OVER_J, RISE_MAX, GRIP, LOAD0, ROLLER = range(10)
@@ -198,6 +206,91 @@ def set_robot_state(body, k, x, y, z, qz, qw, vx, vy, omega):  # pragma: no cove
     body[k, HEAD_C], body[k, HEAD_S] = c, s
     body[k, VX], body[k, VY], body[k, OMEGA] = vx, vy, omega
     body[k, UX], body[k, UY] = c * vx + s * vy, c * vy - s * vx
+
+
+# The world's free substeps (world.SoccerWorld._substep): here, beside the drive step they
+# call, because numba's cache checks only the source file of the function it compiled, so a
+# cached kernel that called another file's kernel could keep running that kernel's old code.
+@njit(cache=True)
+def _pair_apart(dx, dy, reach, travel, touch, at_rest):  # pragma: no cover - compiled
+    """Whether two bodies whose centres are (dx, dy) apart cannot touch in the step: both at
+    rest, they must not overlap (``touch``, the sum of their radii: the solver gives bodies at
+    rest with a gap no impulse); otherwise the gap must exceed ``reach`` plus ``travel``."""
+    limit = touch if at_rest else reach + travel
+    return dx * dx + dy * dy > limit * limit
+
+
+@njit(cache=True)
+def _box_apart(x, y, box, reach, travel, touch, at_rest):  # pragma: no cover - compiled
+    """``_pair_apart`` for a disc at (x, y) and a wall box (centre x, y, half extents x, y),
+    with the box grown by the reach (a square corner: conservative)."""
+    grow = touch if at_rest else reach + travel
+    return abs(x - box[0]) > box[2] + grow or abs(y - box[1]) > box[3] + grow
+
+
+@njit(cache=True)
+def bodies_apart(body, velocities, dirty, ball_x, ball_y, ball_vx, ball_vy, dt, radii, margin,
+                 boxes):  # pragma: no cover - compiled
+    """Whether no two bodies of the world (robots: ``body``'s x, y columns 0, 1 and the step's
+    world velocities ``velocities`` (3 n: vx, vy, omega); the ball at (``ball_x``, ``ball_y``)
+    moving at (``ball_vx``, ``ball_vy``); the wall boxes ``boxes`` (k, 4)) can touch in the
+    next step of ``dt``: each pair's gap exceeds ``margin`` plus both bodies' travel, or both
+    are at rest and apart (``radii``: robot, ball). Then pybullet's step could change nothing
+    but move every body x + v dt, which the world does itself.
+
+    If so, ``dirty`` (n, bool) marks, in addition, every robot whose pybullet pose this step
+    leaves behind: it moves or turns."""
+    n = body.shape[0]
+    robot_r, ball_r = radii[0], radii[1]
+    ball_rest = ball_vx == 0.0 and ball_vy == 0.0
+    ball_travel = math.sqrt(ball_vx * ball_vx + ball_vy * ball_vy) * dt
+    for i in range(n):
+        vx, vy, omega = velocities[3 * i], velocities[3 * i + 1], velocities[3 * i + 2]
+        rest_i = vx == 0.0 and vy == 0.0 and omega == 0.0
+        travel_i = math.sqrt(vx * vx + vy * vy) * dt
+        x, y = body[i, 0], body[i, 1]
+        for j in range(i + 1, n):
+            ux, uy = velocities[3 * j], velocities[3 * j + 1]
+            rest_j = ux == 0.0 and uy == 0.0 and velocities[3 * j + 2] == 0.0
+            if not _pair_apart(x - body[j, 0], y - body[j, 1], 2.0 * robot_r + margin,
+                               travel_i + math.sqrt(ux * ux + uy * uy) * dt, 2.0 * robot_r,
+                               rest_i and rest_j):
+                return False
+        for b in range(boxes.shape[0]):
+            if not _box_apart(x, y, boxes[b], robot_r + margin, travel_i, robot_r, rest_i):
+                return False
+        if not _pair_apart(x - ball_x, y - ball_y, robot_r + ball_r + margin,
+                           travel_i + ball_travel, robot_r + ball_r, rest_i and ball_rest):
+            return False
+    for b in range(boxes.shape[0]):
+        if not _box_apart(ball_x, ball_y, boxes[b], ball_r + margin, ball_travel, ball_r,
+                          ball_rest):
+            return False
+    for i in range(n):
+        if velocities[3 * i] != 0.0 or velocities[3 * i + 1] != 0.0 or velocities[3 * i + 2] != 0.0:
+            dirty[i] = True
+    return True
+
+
+@njit(cache=True)
+def free_substeps(matrices, wheel_params, wheels, body, setpoints, first, stop, out, constants,
+                  dirty, ball_x, ball_y, radii, margin, boxes):  # pragma: no cover
+    """The world's substeps ``first`` .. ``stop - 1`` of ``setpoints`` (S, n, 3) while no two
+    bodies can touch (``bodies_apart``; the ball lies still at (``ball_x``, ``ball_y``)): each
+    the drive step (``frame_step``) and every robot moved x + v dt
+    (``advance_poses``), as ``SoccerWorld._substep`` does when it skips pybullet.
+    Returns how many it completed; if fewer than ``stop - first``, the next substep's drive
+    step has run (its velocities in ``out``) and the caller finishes it with pybullet."""
+    dt = constants[DT]
+    done = 0
+    for k in range(first, stop):
+        frame_step(matrices, wheel_params, wheels, body, setpoints[k], out, constants)
+        if not bodies_apart(body, out, dirty, ball_x, ball_y, 0.0, 0.0, dt, radii, margin,
+                            boxes):
+            return done
+        advance_poses(body, dt)
+        done += 1
+    return done
 
 
 def robot_matrices(config: RobotConfig, variation: RobotVariation, dt: float

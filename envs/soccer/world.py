@@ -10,12 +10,12 @@ is written to pybullet, and pybullet steps the contacts. A robot that no contact
 exactly x + v dt and turned omega dt (pybullet integrates the same way; ``advance_poses``), and
 so does a ball that nothing can reach within the step (``frame_kernels.ball_clear``), so only the
 robots in contact, and the ball near a body or a wall, are read back. A substep in which no
-two bodies can touch (``frame_kernels.bodies_apart``: every gap wider than a margin plus both
+two bodies can touch (``traction.bodies_apart``: every gap wider than a margin plus both
 bodies' travel, or both at rest; nobody kicking or dribbling; no contact impulse in pybullet's
 last step) skips pybullet altogether: the world moves every body itself, and writes the moved
 ones back to pybullet before its next step, contact query or placement (``_sync_bullet``);
 ``skip_free_steps = False`` steps pybullet every substep. Runs of such substeps go compiled
-(``frame_kernels.free_substeps``). A robot's velocity after a collision is what the next
+(``traction.free_substeps``). A robot's velocity after a collision is what the next
 drive step starts from, so collisions, pushing and the wheels' grip interact.
 
 API: ``reset``, ``step_substep`` / ``step_substeps`` / ``step_frame`` (checked commands),
@@ -61,11 +61,13 @@ from mavsoccer.envs.soccer.drive import (
     draw_variation,
 )
 from mavsoccer.envs.soccer.field import FieldGeometry, line_up_poses, wall_boxes
-from mavsoccer.envs.soccer.frame_kernels import ball_clear, bodies_apart, free_substeps
+from mavsoccer.envs.soccer.frame_kernels import ball_clear
 from mavsoccer.envs.soccer.kicker import BallHandling
 from mavsoccer.envs.soccer.traction import (
     TractionModel,
     advance_poses,
+    bodies_apart,
+    free_substeps,
     set_robot_state,
 )
 from mavsoccer.envs.soccer.world_commands import (
@@ -135,15 +137,14 @@ class SoccerWorld(WorldTruth):
         self._wheel_bounds = bounds(-robot.max_wheel_speed, robot.max_wheel_speed)
         self._kick_bounds = bounds(0.0, robot.kick_max_speed)
         self.recorder: list | None = None
-        # False: pybullet steps every substep, even one in which nothing can touch (_substep).
-        self.skip_free_steps = True
+        self._skip_free_steps = True  # see skip_free_steps
         # The wall boxes' centres and half extents in the plane, and the reaches of the ball's
         # clearance test (frame_kernels.ball_clear).
         self._wall_planar = np.array([[b.centre[0], b.centre[1], b.half_extents[0],
                                        b.half_extents[1]] for b in wall_boxes(field)])
         self._ball_reach = (robot.radius + ball.radius + BALL_CLEAR_MARGIN,
                             ball.radius + BALL_CLEAR_MARGIN)
-        self._radii = np.array([robot.radius, ball.radius])  # frame_kernels.bodies_apart
+        self._radii = np.array([robot.radius, ball.radius])  # traction.bodies_apart
         self._closed = True
         self.client_id = p.connect(p.DIRECT)
         self._closed = False
@@ -200,6 +201,7 @@ class SoccerWorld(WorldTruth):
         # robot, rather than two new tuples per robot and substep.
         self._out_linear, self._out_angular = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
         self._chosen = np.empty(self.n_robots, dtype=np.int64)  # near_requests' output
+        self._log.call("_set_skip_free_steps", self._skip_free_steps)  # copies replay it
         # Substeps in which no two bodies can touch skip pybullet (see _substep); then its copy
         # of the robots marked dirty, and of the ball if ``_ball_stale``, lags the world's
         # until ``_sync_bullet``. ``_quiet``: no contact pushed anything in pybullet's last
@@ -208,6 +210,23 @@ class SoccerWorld(WorldTruth):
         self._dirty = np.zeros(self.n_robots, dtype=np.bool_)
         self._quiet = True
         self._read()
+
+    @property
+    def skip_free_steps(self) -> bool:
+        """Whether a substep in which no two bodies can touch skips pybullet (default True;
+        False steps pybullet every substep: a different trajectory, equally valid, that parts
+        from this one at round-off). Kept by copies."""
+        return self._skip_free_steps
+
+    @skip_free_steps.setter
+    def skip_free_steps(self, value: bool) -> None:
+        self._check_open()
+        self._log.call("_set_skip_free_steps", bool(value))
+        self._set_skip_free_steps(bool(value))
+
+    def _set_skip_free_steps(self, value: bool) -> None:
+        self._sync_bullet()
+        self._skip_free_steps = value
 
     # ------------------------------------------------------------------------- stepping
     def _check(self, wheel_setpoints, kick_speed, dribble, lead: tuple[int, ...] = ()):
@@ -255,7 +274,7 @@ class SoccerWorld(WorldTruth):
         self._log.call("run_frame", setpoints, kick, dribble)
         substep = self._substep
         if kick is None:
-            if self.skip_free_steps and self.recorder is None:
+            if self._skip_free_steps and self.recorder is None:
                 self._run_free(setpoints)
                 return
             for row in setpoints:
@@ -301,7 +320,7 @@ class SoccerWorld(WorldTruth):
     def _run_free(self, setpoints: np.ndarray) -> None:
         """The substeps of ``setpoints`` (S, n, 3), nobody kicking or dribbling: those in which
         nothing can touch and the ball lies still run compiled in one call
-        (``frame_kernels.free_substeps``: what ``_substep`` does when it skips pybullet), the
+        (``traction.free_substeps``: what ``_substep`` does when it skips pybullet), the
         others through ``_substep``; the same results, bit for bit."""
         model = self._model
         total, i = setpoints.shape[0], 0
@@ -366,7 +385,7 @@ class SoccerWorld(WorldTruth):
         # bodies' travel, or both at rest; nothing pushed in pybullet's last step, so no
         # impulse to warm-start): pybullet would only move each body x + v dt, so the world
         # does that itself and leaves pybullet's copy behind until a step needs it.
-        if (free and self.skip_free_steps and not asked and self._quiet
+        if (free and self._skip_free_steps and not asked and self._quiet
                 and not (ball_written is None and ball_moved)):
             ball_v = (0.0, 0.0) if ball_written is None else ball_written
             position = self._ball_pos

@@ -211,11 +211,19 @@ class WorldTruth:
         self._stale = False
         cid, state, ids = self.client_id, self._body, self._robot_ids
         for i in np.flatnonzero(self._dirty).tolist():
-            x, y, z, c, s = state[i, 0:5].tolist()
-            half = 0.5 * math.atan2(s, c)
-            p.resetBasePositionAndOrientation(ids[i], (x, y, z),
-                                              (0.0, 0.0, math.sin(half), math.cos(half)),
-                                              physicsClientId=cid)
+            # The world's x, y and heading; pybullet's own height and tilt (a contact may have
+            # left one within the plane guard's tolerance): its orientation turned about the
+            # vertical by the difference in heading.
+            x, y, c, s = state[i, X], state[i, Y], state[i, HEAD_C], state[i, HEAD_S]
+            position, (qx, qy, qz, qw) = p.getBasePositionAndOrientation(ids[i],
+                                                                        physicsClientId=cid)
+            bullet = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+            half = 0.5 * (math.atan2(s, c) - bullet)
+            tc, ts = math.cos(half), math.sin(half)
+            p.resetBasePositionAndOrientation(
+                ids[i], (float(x), float(y), position[2]),
+                (tc * qx - ts * qy, tc * qy + ts * qx, tc * qz + ts * qw, tc * qw - ts * qz),
+                physicsClientId=cid)
         self._dirty[:] = False
         if velocities:
             for i, (vx, vy, omega) in enumerate(state[:, [VX, VY, OMEGA]].tolist()):

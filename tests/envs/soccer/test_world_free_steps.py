@@ -4,12 +4,15 @@ anything reads it, and the compiled run of such substeps is the Python loop, bit
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pybullet as p
 import pytest
 
 from mavsoccer.envs.soccer.drive import body_to_wheel_speeds
 from mavsoccer.envs.soccer.field import field_preset
+from mavsoccer.envs.soccer.traction import bodies_apart
 from mavsoccer.envs.soccer.world import SoccerWorld
 
 
@@ -77,30 +80,99 @@ def test_free_substeps_skip_pybullet_and_move_as_pybullet_would(counted_steps):
 
 def test_pybullet_is_brought_up_to_date_before_queries_and_placements():
     """After free substeps pybullet's copy lags; a contact query, a placement or a reset of the
-    ball first writes the moved robots back, so that nothing reads a stale body and a
-    placement does not undo another robot's motion."""
+    ball first writes the moved bodies back (a robot's pose and velocity, a rolling ball's),
+    so that nothing reads a stale body and a placement does not undo another body's motion."""
     poses = np.array([[-1.5, 0.0, 0.3], [-1.5, -1.0, 0.0], [1.5, 0.0, np.pi],
                       [1.5, -1.0, np.pi]])
     world = _world(True)
     try:
-        _reset(world, poses)
+        world.reset(np.random.default_rng(5), poses, np.array([0.0, 1.2]),
+                    ball_velocity=np.array([0.4, -0.1]))
         setpoints = np.zeros((4, 3))
         setpoints[0] = body_to_wheel_speeds(np.array([0.8, 0.2, 1.0]), world.robot)
-        cid, robot = world.client_id, world._robot_ids[0]
+        cid, robot, ball = world.client_id, world._robot_ids[0], world._ball_id
         for query in (world.robot_contacts, world.ball_contacts,
-                      lambda: world.set_robot_pose(3, np.array([1.0, 1.0, 0.0])),
-                      lambda: world.set_ball(np.array([0.5, 1.5]))):
+                      lambda: world.set_robot_pose(3, np.array([1.0, 1.0, 0.0]))):
             for _ in range(30):
                 world.step_substep(setpoints)
-            before = world.robot_poses[0].copy()
+            assert world._stale and world._ball_stale  # the robot and the ball moved free
+            pose, velocity = world.robot_poses[0].copy(), world.robot_velocities[0].copy()
+            ball_at, ball_v = world.ball_position.copy(), world.ball_velocity.copy()
             query()
             position, orientation = p.getBasePositionAndOrientation(robot, physicsClientId=cid)
-            assert position[:2] == tuple(before[:2])
+            assert position[:2] == tuple(pose[:2])
             heading = 2 * np.arctan2(orientation[2], orientation[3])
-            assert abs(np.angle(np.exp(1j * (heading - before[2])))) < 1e-12
-            np.testing.assert_allclose(world.robot_poses[0], before, rtol=0, atol=1e-12)
+            assert abs(np.angle(np.exp(1j * (heading - pose[2])))) < 1e-12
+            linear, angular = p.getBaseVelocity(robot, physicsClientId=cid)
+            assert (linear[0], linear[1], angular[2]) == tuple(velocity)
+            assert p.getBasePositionAndOrientation(ball, physicsClientId=cid)[0] == tuple(ball_at)
+            assert p.getBaseVelocity(ball, physicsClientId=cid)[0] == tuple(ball_v)
+            np.testing.assert_allclose(world.robot_poses[0], pose, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(world.robot_velocities[0], velocity, rtol=0, atol=1e-12)
+            assert world.ball_position.tolist() == ball_at.tolist()
         assert world.robot_poses[3].tolist() == [1.0, 1.0, 0.0]
+        world.set_ball(np.array([0.5, 1.5]))
         assert world.ball_position[:2].tolist() == [0.5, 1.5]
+    finally:
+        world.close()
+
+
+def test_writing_a_robot_back_keeps_the_tilt_pybullet_gave_it():
+    """Pybullet's copy keeps what only it models: a robot that a contact tipped by less than
+    the plane guard's tolerance keeps that tilt (and its height) when the world writes its
+    new heading back after free substeps; the heading is the world's."""
+    world = _world(True, n_per_team=1)
+    try:
+        _reset(world, np.array([[-1.0, 0.0, 0.4], [1.0, -1.0, 0.0]]))
+        cid, robot = world.client_id, world._robot_ids[0]
+        # A small roll about the robot's x axis, composed with its heading of 0.4 rad.
+        roll = 2e-5
+        qx, qy, qz, qw = (math.sin(roll / 2) * math.cos(0.2), math.sin(roll / 2) * math.sin(0.2),
+                          math.cos(roll / 2) * math.sin(0.2), math.cos(roll / 2) * math.cos(0.2))
+        height = p.getBasePositionAndOrientation(robot, physicsClientId=cid)[0][2]
+        p.resetBasePositionAndOrientation(robot, (-1.0, 0.0, height + 2e-6), (qx, qy, qz, qw),
+                                          physicsClientId=cid)
+        setpoints = np.zeros((2, 3))
+        setpoints[0] = body_to_wheel_speeds(np.array([0.5, 0.0, 2.0]), world.robot)
+        for _ in range(20):
+            world.step_substep(setpoints)
+        assert world._dirty[0]
+        expected = world.robot_poses[0].copy()
+        world.robot_contacts()  # writes robot 0 back
+        position, (ax, ay, az, aw) = p.getBasePositionAndOrientation(robot, physicsClientId=cid)
+        assert position[2] == height + 2e-6
+        assert math.isclose(ax * ax + ay * ay, qx * qx + qy * qy, rel_tol=1e-9)
+        heading = math.atan2(2 * (aw * az + ax * ay), 1 - 2 * (ay * ay + az * az))
+        assert abs(math.remainder(heading - expected[2], 2 * math.pi)) < 1e-12
+    finally:
+        world.close()
+
+
+def test_a_copy_keeps_whether_it_skips_free_substeps():
+    """``skip_free_steps`` is part of the state a copy replays: a copy of a world that steps
+    pybullet every substep does too, and continues its trajectory bit for bit."""
+    import copy
+
+    poses = np.array([[-0.3, 0.0, 0.0], [-0.8, -0.5, 1.0], [0.3, 0.1, np.pi],
+                      [1.0, 1.5, 2.0]])
+    world = _world(True)
+    try:
+        _reset(world, poses, ball=(0.0, 0.5))
+        world.skip_free_steps = False
+        rng = np.random.default_rng(3)
+        limit = world.robot.max_wheel_speed
+        wheels = rng.uniform(-limit, limit, (4, 3))
+        for _ in range(120):
+            world.step_substep(wheels)
+        twin = copy.deepcopy(world)
+        try:
+            assert twin.skip_free_steps is False
+            for _ in range(240):
+                for w in (world, twin):
+                    w.step_substep(wheels)
+                assert _state(world).tobytes() == _state(twin).tobytes()
+        finally:
+            twin.close()
     finally:
         world.close()
 
@@ -114,6 +186,15 @@ def test_the_compiled_run_of_free_substeps_is_the_substep_loop(monkeypatch):
     compiled, looped = _world(True), _world(True)
     monkeypatch.setattr(looped, "_run_free",
                         lambda setpoints: [looped._substep(row, None) for row in setpoints])
+    checks = {id(compiled): [], id(looped): []}  # the plane guard runs at the same steps
+    for world in (compiled, looped):
+        guard = world._keep_planar
+
+        def counted(world=world, guard=guard):
+            checks[id(world)].append(world._steps)
+            guard()
+
+        monkeypatch.setattr(world, "_keep_planar", counted)
     try:
         for world in (compiled, looped):
             _reset(world, poses, ball=(0.0, 0.5))
@@ -128,6 +209,60 @@ def test_the_compiled_run_of_free_substeps_is_the_substep_loop(monkeypatch):
             assert _state(compiled).tobytes() == _state(looped).tobytes()
             assert compiled._body.tobytes() == looped._body.tobytes()
         assert 0.0 < compiled.time == looped.time
+        assert checks[id(compiled)] == checks[id(looped)] == list(range(32, 1201, 32))
     finally:
         compiled.close()
         looped.close()
+
+
+def test_bodies_apart_is_every_pair_against_its_reach() -> None:
+    """The world's free-step test: true exactly when every pair (robot-robot, robot-wall,
+    robot-ball, ball-wall) is either farther apart than the margin plus both bodies' travel,
+    or both at rest and not overlapping; and then it marks dirty the robots that move or turn
+    (a straightforward evaluation over random states, with robots and the ball often at
+    rest)."""
+    rng = np.random.default_rng(12)
+    dt, margin = 1 / 120, 0.05
+    robot_r, ball_r = 0.09, 0.0215
+    seen, marked = set(), set()
+    for _ in range(600):
+        n = 4
+        body = np.zeros((n, 10))
+        body[:, :2] = rng.uniform(-2.0, 2.0, (n, 2))
+        velocities = rng.uniform(-2, 2, 3 * n) * (rng.random(3 * n) < 0.5)
+        boxes = np.column_stack([rng.uniform(-2.5, 2.5, (3, 2)), rng.uniform(0.01, 0.3, (3, 2))])
+        bx, by = rng.uniform(-2, 2, 2)
+        bvx, bvy = rng.uniform(-5, 5, 2) * (rng.random() < 0.5)
+        v = velocities.reshape(n, 3)
+        rest = [not v[i].any() for i in range(n)]
+        travel = [np.hypot(v[i, 0], v[i, 1]) * dt for i in range(n)]
+        ball_rest, ball_travel = bvx == 0 and bvy == 0, np.hypot(bvx, bvy) * dt
+
+        def apart(distance, reach, step, touch, at_rest):
+            return distance > (touch if at_rest else reach + step)
+
+        def off_box(x, y, box, reach, step, touch, at_rest):
+            grow = touch if at_rest else reach + step
+            return abs(x - box[0]) > box[2] + grow or abs(y - box[1]) > box[3] + grow
+
+        expected = all(
+            apart(np.hypot(*(body[i, :2] - body[j, :2])), 2 * robot_r + margin,
+                  travel[i] + travel[j], 2 * robot_r, rest[i] and rest[j])
+            for i in range(n) for j in range(i + 1, n))
+        expected &= all(off_box(body[i, 0], body[i, 1], b, robot_r + margin, travel[i],
+                                robot_r, rest[i]) for i in range(n) for b in boxes)
+        expected &= all(apart(np.hypot(body[i, 0] - bx, body[i, 1] - by),
+                              robot_r + ball_r + margin, travel[i] + ball_travel,
+                              robot_r + ball_r, rest[i] and ball_rest) for i in range(n))
+        expected &= all(off_box(bx, by, b, ball_r + margin, ball_travel, ball_r, ball_rest)
+                        for b in boxes)
+        dirty = np.zeros(n, dtype=np.bool_)
+        got = bodies_apart(body, velocities, dirty, bx, by, bvx, bvy, dt,
+                              np.array([robot_r, ball_r]), margin, boxes)
+        assert got == expected
+        should = [bool(v[i].any()) for i in range(n)] if expected else [False] * n
+        assert dirty.tolist() == should
+        seen.add(expected)
+        marked |= set(should) if expected else set()
+    assert seen == {True, False}
+    assert marked == {True, False}  # clear states with robots moving and robots at rest
