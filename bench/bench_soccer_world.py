@@ -40,6 +40,10 @@ shared machine disturb less than the wall clock does. Each time is the fastest o
 blocks (300 frames each); the headline ratio is the paired median.
 ``bench/run_all.py`` pins the process to one core; run standalone with ``taskset -c 0``.
 
+The world skips pybullet in a substep in which no two bodies can touch (world.py, free
+substeps), about 2-4 % of this game's, where the robots crowd the ball; the floor steps every
+substep (it replays the velocities of free ones too), with the same keyword calls as the world.
+
 Where the time goes. The world makes fewer pybullet calls per substep than the floor (10
 velocity writes, the step, one contact query, about 3 robots pushed by a contact read back and
 the ball unless it lay still, against the floor's 30 reads and writes); its own work is one

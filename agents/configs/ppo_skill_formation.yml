@@ -12,9 +12,11 @@
 # +0.55] and +0.35 [+0.05, +0.63] goals a match. Seed 0 settled on a keeper with pressers
 # (keep, scripted, chase, chase, support 23 % of its decisions; keep + four chasers 23 %), seed 1
 # on the scripted team with two extra pressers (33 %) or two markers (32 %). Leaderboard (20
-# held-out seeds a side): +0.60 [+0.33, +0.88] against scripted_team. Fixed formations on 20
-# held-out seeds a side: two extra pressers +0.83, a defender, a wing and a presser +0.63; the
-# learned choice is not ahead of the best fixed formation.
+# held-out seeds a side) against scripted_team: +0.33 [+0.07, +0.57] on the current world, +0.34
+# [+0.16, +0.51] with 40 a side; +0.60 [+0.33, +0.88] on the world before free substeps (the
+# same policy; trajectories apart from round-off on). Fixed formations on 20 held-out seeds a
+# side (before free substeps): two extra pressers +0.83, a defender, a wing and a presser
+# +0.63; the learned choice is not ahead of the best fixed formation.
 # Tried first, the formations as 8 Gaussian scores with the best-scored taken (log_std 0), seed
 # 0, 40,200 decisions (34 min): on 40 validation matches (20 a side, seeds from 3,000,000)
 # +0.25 [-0.03, +0.55] goals a match against scripted_team, its choices still spread over every
