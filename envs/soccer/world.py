@@ -211,23 +211,6 @@ class SoccerWorld(WorldTruth):
         self._quiet = True
         self._read()
 
-    @property
-    def skip_free_steps(self) -> bool:
-        """Whether a substep in which no two bodies can touch skips pybullet (default True;
-        False steps pybullet every substep: a different trajectory, equally valid, that parts
-        from this one at round-off). Kept by copies."""
-        return self._skip_free_steps
-
-    @skip_free_steps.setter
-    def skip_free_steps(self, value: bool) -> None:
-        self._check_open()
-        self._log.call("_set_skip_free_steps", bool(value))
-        self._set_skip_free_steps(bool(value))
-
-    def _set_skip_free_steps(self, value: bool) -> None:
-        self._sync_bullet()
-        self._skip_free_steps = value
-
     # ------------------------------------------------------------------------- stepping
     def _check(self, wheel_setpoints, kick_speed, dribble, lead: tuple[int, ...] = ()):
         self._check_open()

@@ -201,6 +201,23 @@ class WorldTruth:
         return np.array(sorted(found), dtype=np.int64)
 
     # ------------------------------------------------------------ pybullet's copy
+    @property
+    def skip_free_steps(self) -> bool:
+        """Whether a substep in which no two bodies can touch skips pybullet (default True;
+        False steps pybullet every substep: a different trajectory, equally valid, that parts
+        from this one at round-off). Kept by copies."""
+        return self._skip_free_steps
+
+    @skip_free_steps.setter
+    def skip_free_steps(self, value: bool) -> None:
+        self._check_open()
+        self._log.call("_set_skip_free_steps", bool(value))
+        self._set_skip_free_steps(bool(value))
+
+    def _set_skip_free_steps(self, value: bool) -> None:
+        self._sync_bullet()
+        self._skip_free_steps = value
+
     def _sync_bullet(self, velocities: bool = True) -> None:
         """Bring pybullet's copy of the bodies that steps without it left behind up to the
         world's state: the poses of the robots that moved (and of the ball, if it did), and
