@@ -434,10 +434,7 @@ class SoccerWorld(WorldTruth):
         elif ball_moved:
             self._ball_pos = get_pose(ball_id, physicsClientId=cid)[0]
             self._ball_vel = get_velocity(ball_id, physicsClientId=cid)[0]
-        self._steps += 1  # _finish_step, inline
-        self._truth = {}
-        if not self._steps % DRIFT_CHECK_EVERY:
-            self._keep_planar()
+        self._finish_step(advanced=True)
 
     def _advance_ball(self, velocity: tuple[float, float, float]) -> None:
         """The ball moved x + v dt at ``velocity`` with no contact (pybullet's integration)."""

@@ -215,8 +215,7 @@ class WorldTruth:
         self._set_skip_free_steps(bool(value))
 
     def _set_skip_free_steps(self, value: bool) -> None:
-        self._sync_bullet()
-        self._skip_free_steps = value
+        self._skip_free_steps = value  # a stale copy is synced by the next pybullet step
 
     def _sync_bullet(self, velocities: bool = True) -> None:
         """Bring pybullet's copy of the bodies that steps without it left behind up to the
@@ -279,10 +278,12 @@ class WorldTruth:
         z = self.robot.height / 2
         off = np.abs(body[:, Z] - z) > PLANE_TOLERANCE
         off |= np.hypot(body[:, HEAD_C], body[:, HEAD_S]) < 1.0 - TILT_TOLERANCE
+        radius = self.ball_config.radius
+        ball_off = abs(self._ball_pos[2] - radius) > PLANE_TOLERANCE
+        if not (off.any() or ball_off):
+            return
+        self._sync_bullet()  # the fixes below write to pybullet and read it back
         cid = self.client_id
-        fixed = False
-        if off.any() or abs(self._ball_pos[2] - self.ball_config.radius) > PLANE_TOLERANCE:
-            self._sync_bullet()
         for i in np.flatnonzero(off).tolist():
             half = math.atan2(body[i, HEAD_S], body[i, HEAD_C]) / 2
             p.resetBasePositionAndOrientation(
@@ -291,14 +292,10 @@ class WorldTruth:
             p.resetBaseVelocity(self._robot_ids[i], (float(body[i, VX]), float(body[i, VY]),
                                                      0.0),
                                 (0.0, 0.0, float(body[i, OMEGA])), physicsClientId=cid)
-            fixed = True
-        radius = self.ball_config.radius
-        if abs(self._ball_pos[2] - radius) > PLANE_TOLERANCE:
+        if ball_off:
             p.resetBasePositionAndOrientation(
                 self._ball_id, (self._ball_pos[0], self._ball_pos[1], radius),
                 (0.0, 0.0, 0.0, 1.0), physicsClientId=cid)
             p.resetBaseVelocity(self._ball_id, (self._ball_vel[0], self._ball_vel[1], 0.0),
                                 (0.0, 0.0, 0.0), physicsClientId=cid)
-            fixed = True
-        if fixed:
-            self._read()
+        self._read()
