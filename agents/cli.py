@@ -189,7 +189,9 @@ def _cmd_imitate(args: argparse.Namespace) -> int:
     inputs.check_output_dir(out, "--out")
     config = ImitationConfig(demo_matches=args.demo_matches, dagger_rounds=args.dagger_rounds,
                              dagger_matches=args.dagger_matches, epochs=args.epochs,
-                             net_arch=tuple(args.net_arch), seed=args.seed)
+                             net_arch=tuple(args.net_arch), features=args.features,
+                             off_label=args.off_label,
+                             balance_switches=args.balance_switches, seed=args.seed)
     path, history = train_imitation(config, out, progress=not args.no_progress)
     print(f"imitation: {history[-1]['rows']} labelled robot frames in "
           f"{history[-1]['wall_time_s']:.0f} s -> {path}")
@@ -404,6 +406,14 @@ def build_parser() -> argparse.ArgumentParser:
     im.add_argument("--net-arch", type=int, nargs="+", metavar="WIDTH",
                     default=list(defaults.net_arch), help="the policy's hidden layer widths "
                     f"(default {' '.join(map(str, defaults.net_arch))})")
+    im.add_argument("--features", choices=_feature_sets(), default=defaults.features,
+                    help="what the policy sees beside each robot's observation: none, or "
+                    "egocentric (agents/team_features.py)")
+    im.add_argument("--off-label", type=float, default=defaults.off_label,
+                    help="the label for no kick and dribbler off, in [-1, 0] (default "
+                    f"{defaults.off_label:g}: the teacher's own)")
+    im.add_argument("--balance-switches", action="store_true",
+                    help="weigh the kick's and dribbler's on and off frames equally in the fit")
     im.add_argument("--no-progress", action="store_true")
     im.set_defaults(func=_cmd_imitate)
 
@@ -480,6 +490,12 @@ def build_parser() -> argparse.ArgumentParser:
     ls = sub.add_parser("list", help="list envs, agents and reproductions")
     ls.set_defaults(func=_cmd_list)
     return parser
+
+
+def _feature_sets() -> tuple[str, ...]:
+    from mavsoccer.agents.team_features import FEATURE_SETS
+
+    return FEATURE_SETS
 
 
 def _imitation_defaults() -> Any:

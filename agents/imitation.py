@@ -39,7 +39,7 @@ from gymnasium import spaces
 from mavsoccer.envs import OMNI_SOCCER_5V5
 
 __all__ = ["ImitationConfig", "TeamDataset", "collect_match", "imitation_command",
-           "train_imitation"]
+           "switch_targets", "train_imitation"]
 
 DATA_SEED_BASE = 20_000  # below evaluate.VALIDATION_SEED_BASE (500 000)
 
@@ -62,6 +62,19 @@ class ImitationConfig:
     learning_rate: float = 1e-3
     # The policy's exploration noise if PPO fine-tunes it (std e^-1.5 = 0.22 of an action unit).
     log_std_init: float = -1.5
+    # What the policy sees beside each robot's observation row: "none", or "egocentric"
+    # (agents/team_features.py: own pose carried over the commands in flight, the ball and the
+    # shot line at the kicker's scale, the robot's slot).
+    features: str = "none"
+    # The label for "no kick" and "dribbler off". The env reads > 0 as on, so the teacher's 0
+    # sits on the threshold, and a regression's small errors around it fire weak kicks that
+    # spend the kicker's charge (measured: a student asking to kick in half of its frames);
+    # -1 puts "off" as far from the threshold as the action space allows.
+    off_label: float = 0.0
+    # Kicks and the dribbler are on in a few % of the teacher's frames (kick 4.6 %, dribble 6 %
+    # in a match against idle), so an unweighted fit learns "never": weigh each switch's on and
+    # off rows equally in the loss (class balancing).
+    balance_switches: bool = False
     seed: int = 0
     env_kwargs: dict[str, Any] = field(default_factory=dict)
 
@@ -73,6 +86,12 @@ class ImitationConfig:
         if not self.net_arch or any(int(w) < 1 for w in self.net_arch):
             raise ValueError(f"net_arch must be one or more layer widths >= 1, got "
                              f"{self.net_arch}")
+        from mavsoccer.agents.team_features import FEATURE_SETS
+
+        if self.features not in FEATURE_SETS:
+            raise ValueError(f"features must be one of {FEATURE_SETS}, got {self.features!r}")
+        if not -1.0 <= self.off_label <= 0.0:
+            raise ValueError(f"off_label must be in [-1, 0], got {self.off_label}")
         unknown = set(self.opponents) - {"idle", "random", "scripted_team"}
         if not self.opponents or unknown:
             raise ValueError(f"opponents must be some of idle, random, scripted_team; got "
@@ -163,12 +182,15 @@ def _spaces_env(observation_space: spaces.Box, action_space: spaces.Box) -> gym.
 class _Student:
     """The policy's deterministic action on normalised observation rows (for DAgger)."""
 
-    def __init__(self, model: Any, mean: np.ndarray, std: np.ndarray) -> None:
-        self.model, self.mean, self.std = model, mean, std
+    def __init__(self, model: Any, mean: np.ndarray, std: np.ndarray,
+                 features: Callable[[np.ndarray, np.ndarray], np.ndarray] | None) -> None:
+        self.model, self.mean, self.std, self.features = model, mean, std, features
 
     def __call__(self, rows: np.ndarray) -> np.ndarray:
         import torch
 
+        if self.features is not None:
+            rows = self.features(rows, np.arange(len(rows)))
         x = torch.as_tensor(np.clip((rows - self.mean) / self.std, -10.0, 10.0),
                             dtype=torch.float32)
         with torch.no_grad():
@@ -178,6 +200,28 @@ class _Student:
 def _mean_action(policy: Any, observations: Any) -> Any:
     features = policy.extract_features(observations, policy.pi_features_extractor)
     return policy.action_net(policy.mlp_extractor.forward_actor(features))
+
+
+def switch_targets(labels: np.ndarray, off_label: float) -> np.ndarray:
+    """The fit's targets: the teacher's action rows with "no kick" and "dribbler off" (<= 0)
+    set to ``off_label`` (a new array)."""
+    targets = np.array(labels, dtype=np.float32)
+    switches = targets[:, 3:5]
+    switches[switches <= 0.0] = off_label
+    return targets
+
+
+def _loss_weights(y: np.ndarray, balance_switches: bool) -> np.ndarray:
+    """Per row and action value: 1, or for the kick and dribble switches (if balanced) weights
+    that give their on rows and off rows half of the loss each (mean weight 1)."""
+    weights = np.ones_like(y, dtype=np.float32)
+    if balance_switches:
+        for column in (3, 4):
+            on = y[:, column] > 0.0
+            share = float(on.mean())
+            if 0.0 < share < 1.0:
+                weights[:, column] = np.where(on, 0.5 / share, 0.5 / (1.0 - share))
+    return weights
 
 
 def _fit(model: Any, x: np.ndarray, y: np.ndarray, config: ImitationConfig,
@@ -190,19 +234,35 @@ def _fit(model: Any, x: np.ndarray, y: np.ndarray, config: ImitationConfig,
               + list(policy.action_net.parameters()))
     optimizer = torch.optim.Adam(params, lr=config.learning_rate)
     xt, yt = torch.as_tensor(x), torch.as_tensor(y)
+    wt = torch.as_tensor(_loss_weights(y, config.balance_switches))
     loss_value = float("nan")
     for _ in range(config.epochs):
         order = torch.as_tensor(rng.permutation(len(x)))
         total = 0.0
         for start in range(0, len(x), config.batch_size):
             batch = order[start:start + config.batch_size]
-            loss = torch.mean((_mean_action(policy, xt[batch]) - yt[batch]) ** 2)
+            loss = torch.mean(wt[batch] * (_mean_action(policy, xt[batch]) - yt[batch]) ** 2)
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
             total += float(loss.detach()) * len(batch)
         loss_value = total / len(x)
     return loss_value
+
+
+def _features(config: ImitationConfig) -> Any:
+    """The feature transform of ``config.features`` for the matches' env (``None``: rows as
+    they are)."""
+    from mavsoccer.agents.team_features import feature_transform
+
+    if config.features == "none":
+        return None
+    env = gym.make(OMNI_SOCCER_5V5, **{"match_seconds": config.match_seconds,
+                                       **config.env_kwargs})
+    try:
+        return feature_transform(config.features, env)
+    finally:
+        env.close()
 
 
 def _schedule(n: int, opponents: Sequence[str], first_seed: int) -> list[tuple[str, str, int]]:
@@ -245,8 +305,17 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
         seed += n
         return by_opponent
 
+    features = _features(config)
+
+    def inputs() -> tuple[np.ndarray, np.ndarray]:
+        """The aggregated data, each row with its features (rows are frames x robots)."""
+        x, y = data.arrays()
+        if features is not None:
+            x = features(x, np.arange(len(x)))
+        return x, switch_targets(y, config.off_label)
+
     teacher_play = play(config.demo_matches, None, "demonstrations")
-    x, y = data.arrays()
+    x, y = inputs()
     # The observation normaliser is fixed from the demonstrations (VecNormalize's transform).
     mean, var = x.mean(axis=0).astype(np.float64), x.var(axis=0).astype(np.float64)
     normalizer = ObservationNormalizer(mean, var, clip=10.0, epsilon=1e-8)
@@ -259,7 +328,7 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
                 policy_kwargs=policy_kwargs, seed=config.seed, device="cpu")
 
     def refit(round_index: int, student_play: dict[str, list[float]]) -> None:
-        x, y = data.arrays()
+        x, y = inputs()
         loss = _fit(model, normalizer(x), y, config, rng)
         history.append({"round": round_index, "rows": len(x), "loss": loss,
                         "goal_diff": {k: float(np.mean(v)) for k, v in student_play.items()},
@@ -269,9 +338,11 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
 
     refit(0, {f"teacher vs {k}": v for k, v in teacher_play.items()})
     for k in range(1, config.dagger_rounds + 1):
-        refit(k, play(config.dagger_matches, _Student(model, mean, std), f"DAgger round {k}"))
+        student = _Student(model, mean, std, features)
+        refit(k, play(config.dagger_matches, student, f"DAgger round {k}"))
 
     meta = {"env_id": OMNI_SOCCER_5V5, "kind": "team", "robots": 5, "algo": "ppo",
+            "observation_features": config.features,
             "seed": config.seed, "command": imitation_command(config),
             "timesteps": history[-1]["rows"],  # labelled robot frames
             "imitation": {**asdict(config), "opponents": list(config.opponents),
@@ -292,7 +363,10 @@ def imitation_command(config: ImitationConfig) -> str:
     """The ``mavsoccer imitate`` command line that runs ``config`` (its flags' part of it)."""
     return (f"mavsoccer imitate --seed {config.seed} --demo-matches {config.demo_matches} "
             f"--dagger-rounds {config.dagger_rounds} --dagger-matches {config.dagger_matches} "
-            f"--epochs {config.epochs} --net-arch {' '.join(map(str, config.net_arch))}")
+            f"--epochs {config.epochs} --net-arch {' '.join(map(str, config.net_arch))}"
+            + (f" --features {config.features}" if config.features != "none" else "")
+            + (f" --off-label {config.off_label:g}" if config.off_label != 0.0 else "")
+            + (" --balance-switches" if config.balance_switches else ""))
 
 
 def plot_rounds(history: Sequence[dict[str, Any]], out: Path) -> Path:

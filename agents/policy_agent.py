@@ -26,7 +26,9 @@ class PolicyAgent:
     A policy trained per robot (the shared team policy of 5v5) also plays a gym env whose
     observation and action are the concatenation of ``k`` robots' (``OmniSoccer5v5-v0``): the
     observation is split into ``k`` rows, the policy acts on all rows as one batch and the actions
-    are concatenated again.
+    are concatenated again. A team policy trained on extra features (checkpoint metadata
+    ``observation_features``, ``team_features.FEATURE_SETS``) gets them appended to each row,
+    from the row and the robot's slot, before its normaliser.
     """
 
     def __init__(self, env: gym.Env, checkpoint: Checkpoint | Path | str,
@@ -47,6 +49,13 @@ class PolicyAgent:
             raise ValueError("PolicyAgent supports flat Box observations and flat Box or "
                              "Discrete actions only")
         hybrid = self.checkpoint.meta.get("hybrid")
+        self.features = None
+        feature_set = self.checkpoint.meta.get("observation_features", "none")
+        if feature_set != "none":
+            from mavsoccer.agents.team_features import feature_transform
+
+            self.features = feature_transform(feature_set, env)
+            obs_shape = (obs_shape[0] - self.features.size,)
         if env_obs == obs_shape and (env.action_space == self.checkpoint.action_space
                                      if self.discrete else env_act == act_shape):
             self.robots = 0  # plays the env as trained
@@ -74,6 +83,8 @@ class PolicyAgent:
     def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
         obs = np.asarray(observation, dtype=np.float32)
         batch = obs.reshape(self.robots, -1) if self.robots else obs[None, :]
+        if self.features is not None:
+            batch = self.features(batch, np.arange(len(batch)))
         if self.checkpoint.normalizer is not None:
             batch = self.checkpoint.normalizer(batch)
         policy = self.checkpoint.policy

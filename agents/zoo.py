@@ -53,7 +53,9 @@ def checkpoint_provenance(meta: dict[str, Any]) -> Provenance:
     checkpoint's own)."""
     algo = meta.get("algo") or (meta.get("config") or {}).get("algo", "?")
     if meta.get("imitation"):  # agents/imitation.py: cloned from a baseline team
-        return Provenance("learned", f"BC + DAgger from {meta['imitation']['teacher']}")
+        features = meta.get("observation_features", "none")
+        on = f", on {features} features" if features != "none" else ""
+        return Provenance("learned", f"BC + DAgger from {meta['imitation']['teacher']}{on}")
     if meta.get("kind") == "team":
         algo = f"{algo} self-play"
     if meta.get("hybrid"):

@@ -56,7 +56,55 @@ def test_imitation_fits_the_teacher_and_saves_a_team_checkpoint(tmp_path):
         env.close()
 
 
+def test_a_student_on_egocentric_features_plays_from_the_plain_observation(tmp_path):
+    from dataclasses import replace
+
+    from mavsoccer.agents.checkpoints import load_checkpoint
+    from mavsoccer.agents.team_features import FEATURE_NAMES
+
+    config = replace(SHORT, features="egocentric", dagger_rounds=0)
+    path, _ = train_imitation(config, tmp_path, progress=False)
+    checkpoint = load_checkpoint(path)
+    assert checkpoint.meta["observation_features"] == "egocentric"
+    assert "--features egocentric" in checkpoint.meta["command"]
+    assert checkpoint.observation_space.shape == (103 + len(FEATURE_NAMES) + 5,)
+    env = gym.make("mavsoccer/OmniSoccer5v5-v0", opponent="idle", match_seconds=2.0)
+    try:
+        agent = checkpoint_agent(env, path)  # the env's own 5 x 103 observation
+        observation, info = env.reset(seed=1_000_001)
+        action = agent.act(observation, info)
+        assert action.shape == env.action_space.shape and np.all(np.isfinite(action))
+    finally:
+        env.close()
+
+
+def test_switch_targets_and_balanced_weights():
+    from mavsoccer.agents.imitation import _loss_weights, switch_targets
+
+    labels = np.zeros((10, 5), np.float32)
+    labels[:, 0] = 0.5
+    labels[0, 3] = 1.0  # one full kick, one soft kick; the dribbler on in one row
+    labels[1, 3] = 0.15
+    labels[2, 4] = 1.0
+    targets = switch_targets(labels, -1.0)
+    np.testing.assert_array_equal(targets[:, 0], labels[:, 0])  # motion untouched
+    np.testing.assert_allclose(targets[:, 3], [1.0, 0.15] + [-1.0] * 8)
+    np.testing.assert_array_equal(targets[:, 4], [-1.0, -1.0, 1.0] + [-1.0] * 7)
+    assert labels[3, 3] == 0.0  # the teacher's labels are kept as they were
+    weights = _loss_weights(targets, balance_switches=True)
+    np.testing.assert_array_equal(weights[:, 0:3], 1.0)
+    for column in (3, 4):
+        on = targets[:, column] > 0
+        assert weights[on, column].sum() == pytest.approx(weights[~on, column].sum())
+        assert weights[:, column].mean() == pytest.approx(1.0)
+    np.testing.assert_array_equal(_loss_weights(targets, balance_switches=False), 1.0)
+
+
 def test_bad_configs_are_refused():
+    with pytest.raises(ValueError, match="off_label"):
+        ImitationConfig(off_label=0.5)
+    with pytest.raises(ValueError, match="features"):
+        ImitationConfig(features="allocentric")
     with pytest.raises(ValueError, match="opponents"):
         ImitationConfig(opponents=("nobody",))
     with pytest.raises(ValueError, match="demo_matches"):

@@ -1,0 +1,133 @@
+"""Egocentric team features: geometry a reader can check by hand on constructed rows."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import mavsoccer.envs  # noqa: F401
+from mavsoccer.agents.team_features import (
+    FAR_M,
+    FEATURE_NAMES,
+    NEAR_M,
+    EgocentricFeatures,
+    feature_transform,
+)
+
+
+@pytest.fixture(scope="module")
+def game():
+    env = gym.make("mavsoccer/OmniSoccer5v5-v0", match_seconds=2.0)
+    observation, _ = env.reset(seed=3)
+    features = EgocentricFeatures.from_env(env)
+    layout = env.unwrapped.observation_layout
+    yield features, layout, np.asarray(observation).reshape(5, -1), env
+    env.close()
+
+
+def column(out: np.ndarray, name: str, obs_dim: int) -> np.ndarray:
+    return out[:, obs_dim + FEATURE_NAMES.index(name)]
+
+
+def place(rows, layout, features, robot_xyh, ball_xy, ball_v=(0.0, 0.0), commands=None):
+    """Rows with the robot at ``robot_xyh`` (m, rad), the ball at ``ball_xy``, everything else
+    as it was."""
+    rows = rows.copy()
+    x, y, h = robot_xyh
+    own = layout["self"]
+    rows[:, own.start:own.start + 4] = (x / features.half_x, y / features.half_y,
+                                         math.sin(h), math.cos(h))
+    ball = layout["ball"]
+    rows[:, ball.start:ball.start + 4] = (ball_xy[0] / features.half_x,
+                                          ball_xy[1] / features.half_y,
+                                          ball_v[0] / features.max_speed,
+                                          ball_v[1] / features.max_speed)
+    history = rows[:, layout["commands"]].reshape(len(rows), -1, 3)
+    history[:] = 0.0 if commands is None else commands
+    rows[:, layout["commands"]] = history.reshape(len(rows), -1)
+    return rows
+
+
+def test_with_no_commands_the_ball_is_where_the_observation_puts_it(game):
+    features, layout, rows, _ = game
+    still = place(rows, layout, features, (-1.0, 0.5, 0.7), (0.3, -0.4))
+    out = features(still, np.arange(5))
+    dim = rows.shape[1]
+    np.testing.assert_array_equal(out[:, :dim], still.astype(np.float32))  # the row is kept
+    # The observation's own ball_local (camera pose, robot frame, / half field) and the
+    # feature agree when nothing is in flight: FAR_M is that half field.
+    assert features.half_x == pytest.approx(FAR_M)
+    dx, dy = 0.3 - (-1.0), -0.4 - 0.5
+    forward = math.cos(0.7) * dx + math.sin(0.7) * dy
+    left = -math.sin(0.7) * dx + math.cos(0.7) * dy
+    np.testing.assert_allclose(column(out, "ball_f", dim), forward / FAR_M, atol=1e-6)
+    np.testing.assert_allclose(column(out, "ball_l", dim), left / FAR_M, atol=1e-6)
+    np.testing.assert_allclose(column(out, "ball_distance", dim), math.hypot(dx, dy) / FAR_M,
+                               atol=1e-6)
+
+
+def test_dead_reckoning_carries_the_pose_over_the_commands_in_flight(game):
+    features, layout, rows, _ = game
+    dim, frames = rows.shape[1], features.history
+    ahead = place(rows, layout, features, (0.0, 0.0, 0.0), (1.5, 0.0),
+                  commands=(1.0, 0.0, 0.0))
+    out = features(ahead, np.arange(5))
+    travelled = frames * features.frame_dt * features.max_speed  # full speed ahead each frame
+    np.testing.assert_allclose(column(out, "ball_f", dim), (1.5 - travelled) / FAR_M, atol=1e-6)
+    np.testing.assert_allclose(column(out, "x", dim), travelled / features.half_x, atol=1e-6)
+    turning = place(rows, layout, features, (0.0, 0.0, 0.0), (1.5, 0.0),
+                    commands=(0.0, 0.0, 0.5))
+    out = features(turning, np.arange(5))
+    turned = frames * features.frame_dt * 0.5 * features.max_angular_speed
+    np.testing.assert_allclose(column(out, "sin_heading", dim), math.sin(turned), atol=1e-6)
+    np.testing.assert_allclose(column(out, "heading_error", dim), -turned / math.pi, atol=1e-6)
+
+
+def test_a_moving_ball_is_carried_forward_over_the_same_time(game):
+    features, layout, rows, _ = game
+    dim = rows.shape[1]
+    rolling = place(rows, layout, features, (0.0, 0.0, 0.0), (1.0, 0.0), ball_v=(0.0, 1.0))
+    out = features(rolling, np.arange(5))
+    lead = features.history * features.frame_dt
+    np.testing.assert_allclose(column(out, "ball_l", dim), lead / FAR_M, atol=1e-6)
+    np.testing.assert_allclose(column(out, "ball_vl", dim), 1.0 / features.max_speed, atol=1e-6)
+
+
+def test_a_robot_behind_the_ball_on_the_shot_line_is_aligned(game):
+    features, layout, rows, _ = game
+    dim = rows.shape[1]
+    goal = (features.field_half_length, 0.0)
+    ball = np.array([1.0, 0.6])
+    line = (np.array(goal) - ball) / np.linalg.norm(np.array(goal) - ball)
+    heading = math.atan2(line[1], line[0])
+    stand = ball - 0.3 * line
+    out = features(place(rows, layout, features, (*stand, heading), ball), np.arange(5))
+    np.testing.assert_allclose(column(out, "heading_error", dim), 0.0, atol=1e-6)
+    np.testing.assert_allclose(column(out, "across", dim), 0.0, atol=1e-6)
+    np.testing.assert_allclose(column(out, "behind", dim), -0.3 / FAR_M, atol=1e-6)
+    np.testing.assert_allclose(column(out, "line_f", dim), 1.0, atol=1e-6)
+    # The staging point lies on the line, between robot and ball, at the fine scale.
+    stage = 0.3 - (features.contact_m + 0.08)
+    np.testing.assert_allclose(column(out, "stage_near_f", dim), stage / NEAR_M, atol=1e-6)
+    np.testing.assert_allclose(column(out, "stage_near_l", dim), 0.0, atol=1e-6)
+
+
+def test_slots_are_one_hot_and_extreme_rows_stay_finite(game):
+    features, _, rows, _ = game
+    out = features(rows, np.array([3, 0, 4, 1, 2]))
+    slots = out[:, rows.shape[1] + len(FEATURE_NAMES):]
+    np.testing.assert_array_equal(slots.argmax(axis=1), [3, 0, 4, 1, 2])
+    assert out.shape == (5, rows.shape[1] + features.size) and out.dtype == np.float32
+    for value in (-2.0, 0.0, 2.0):  # the observation's bounds, and all zeros (no heading)
+        extreme = features(np.full_like(rows, value), np.arange(5))
+        assert np.all(np.isfinite(extreme))
+
+
+def test_unknown_feature_sets_are_refused(game):
+    *_, env = game
+    assert feature_transform("none", env) is None
+    with pytest.raises(ValueError, match="egocentric"):
+        feature_transform("allocentric", env)
