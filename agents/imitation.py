@@ -5,8 +5,11 @@ diagnosis): a robot has to find a 3 cm deep kick zone through 234 ms of latency 
 rewards it. Imitation gives it the chapter's skills first. The teacher is ``scripted_team``
 (Pruter et al. 2007: the ball planner, the GA path planner, odometry prediction and the online
 slip map), and the student is one policy shared by the team's five robots, acting on each
-robot's own mirrored observation only (``observation.py``), with no planner, predictor or
-memory of its own. It learns in two steps, top to bottom in :func:`train_imitation`:
+robot's own mirrored observation only (``observation.py``), with no planner or memory of its
+own; ``features="egocentric"`` appends values computed from that row alone
+(``team_features.py``: the pose dead-reckoned over the commands in flight, the ball and the
+shot line at the kicker's scale). It learns in two steps, top to bottom in
+:func:`train_imitation`:
 
 1. **Behaviour cloning** (Pomerleau 1991, "Efficient Training of Artificial Neural Networks
    for Autonomous Navigation"): the teacher plays matches against a mix of opponents, and every
