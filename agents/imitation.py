@@ -22,8 +22,9 @@ shot line at the kicker's scale). It learns in two steps, top to bottom in
    the teacher never visits; DAgger labels exactly those.
 
 The result is an ordinary SB3 PPO checkpoint (``checkpoints.save_checkpoint``): the leaderboard
-plays it like any learned team, and ``mavsoccer train`` can fine-tune it. Data seeds are below
-the validation range (``evaluate.VALIDATION_SEED_BASE``).
+plays it like any learned team (``PolicyAgent`` computes the checkpoint's features from the
+plain observation; the self-play trainer does not add them, so PPO cannot start from a student
+on features). Data seeds are below the validation range (``evaluate.VALIDATION_SEED_BASE``).
 """
 
 from __future__ import annotations

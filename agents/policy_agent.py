@@ -73,6 +73,10 @@ class PolicyAgent:
                 f"actions {self.checkpoint.action_space}; this env has {env_obs} and "
                 f"{env.action_space}"
             )
+        if self.features is not None and not self.robots:
+            raise ValueError(f"checkpoint {self.checkpoint.path} acts on {feature_set!r} "
+                             f"features, which need each robot's slot: it plays a whole team's "
+                             f"observation (OmniSoccer5v5-v0), not one robot's")
         self._state: Any = None
         self._episode_start = np.ones((max(self.robots, 1),), dtype=bool)
 

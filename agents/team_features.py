@@ -112,8 +112,10 @@ class EgocentricFeatures:
         commands = self.part(rows, "commands").reshape(len(rows), self.history, 3)
         dt = self.frame_dt
         for k in range(self.history):  # dead reckoning over the commands, oldest first
-            vx = commands[:, k, 0] * self.max_speed
-            vy = commands[:, k, 1] * self.max_speed
+            # The game caps the (vx, vy) norm at max_speed (game.py); the row lists the action.
+            cap = self.max_speed / np.maximum(np.hypot(commands[:, k, 0], commands[:, k, 1]), 1.0)
+            vx = commands[:, k, 0] * cap
+            vy = commands[:, k, 1] * cap
             turn = commands[:, k, 2] * self.max_angular_speed * dt
             mid = heading + 0.5 * turn
             c, s = np.cos(mid), np.sin(mid)

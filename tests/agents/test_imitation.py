@@ -76,6 +76,17 @@ def test_a_student_on_egocentric_features_plays_from_the_plain_observation(tmp_p
         assert action.shape == env.action_space.shape and np.all(np.isfinite(action))
     finally:
         env.close()
+    from mavsoccer.agents.policy_agent import PolicyAgent
+
+    # The same game seen as one robot's spaces (a PettingZoo agent's): no slot to compute from.
+    team = gym.make("mavsoccer/OmniSoccer5v5-v0", match_seconds=2.0)
+    one_robot = type("OneRobot", (), {
+        "observation_space": gym.spaces.Box(-2.0, 2.0, (103,), np.float32),
+        "action_space": gym.spaces.Box(-1.0, 1.0, (5,), np.float32),
+        "unwrapped": team.unwrapped})()
+    with pytest.raises(ValueError, match="slot"):
+        PolicyAgent(one_robot, checkpoint)
+    team.close()
 
 
 def test_switch_targets_and_balanced_weights():

@@ -131,3 +131,74 @@ def test_unknown_feature_sets_are_refused(game):
     assert feature_transform("none", env) is None
     with pytest.raises(ValueError, match="egocentric"):
         feature_transform("allocentric", env)
+
+
+def test_dead_reckoning_follows_the_arc_of_a_turning_move(game):
+    """Constant body velocity and turn rate: the robot moves on a circle, in closed form."""
+    features, layout, rows, _ = game
+    dim = rows.shape[1]
+    x0, y0, h0 = 0.3, -0.2, 0.6
+    command = (0.4, 0.3, 0.5)
+    vx, vy = command[0] * features.max_speed, command[1] * features.max_speed
+    omega = command[2] * features.max_angular_speed
+    duration = features.history * features.frame_dt
+    s0, c0 = math.sin(h0), math.cos(h0)
+    s1, c1 = math.sin(h0 + omega * duration), math.cos(h0 + omega * duration)
+    x1 = x0 + (vx * (s1 - s0) + vy * (c1 - c0)) / omega
+    y1 = y0 + (-vx * (c1 - c0) + vy * (s1 - s0)) / omega
+    out = features(place(rows, layout, features, (x0, y0, h0), (1.0, 1.0), commands=command),
+                   np.arange(5))
+    # The midpoint rule is exact up to sinc(omega dt / 2) - 1, here 4e-4 of the step.
+    np.testing.assert_allclose(column(out, "x", dim) * features.half_x, x1, atol=2e-3)
+    np.testing.assert_allclose(column(out, "y", dim) * features.half_y, y1, atol=2e-3)
+    np.testing.assert_allclose(column(out, "sin_heading", dim), s1, atol=1e-6)
+    np.testing.assert_allclose(column(out, "cos_heading", dim), c1, atol=1e-6)
+
+
+def test_dead_reckoning_caps_the_speed_as_the_game_does(game):
+    features, layout, rows, _ = game
+    dim = rows.shape[1]
+    diagonal = place(rows, layout, features, (0.0, 0.0, 0.0), (1.5, 0.0),
+                     commands=(1.0, 1.0, 0.0))
+    out = features(diagonal, np.arange(5))
+    travelled = features.history * features.frame_dt * features.max_speed / math.sqrt(2.0)
+    np.testing.assert_allclose(column(out, "x", dim) * features.half_x, travelled, atol=1e-6)
+    np.testing.assert_allclose(column(out, "y", dim) * features.half_y, travelled, atol=1e-6)
+
+
+def test_opponents_team_mates_and_goals_in_the_robot_frame(game):
+    features, layout, rows, _ = game
+    dim = rows.shape[1]
+    facing_up = place(rows, layout, features, (0.0, 0.0, math.pi / 2), (1.0, 0.0))
+
+    def put(part: str, positions: list[tuple[float, float]]) -> None:
+        block = facing_up[:, layout[part]].reshape(5, -1, 7)
+        for j, (px, py) in enumerate(positions):
+            block[:, j, 0:2] = (px / features.half_x, py / features.half_y)
+        facing_up[:, layout[part]] = block.reshape(5, -1)
+
+    # One opponent just ahead and to the left of a robot facing +y; the rest far away.
+    put("opponents", [(-0.1, 0.2), (2.0, 1.5), (2.0, -1.5), (-2.0, 1.5), (-2.0, -1.5)])
+    # Three team-mates nearer the ball (1 m away from the robot), one farther.
+    put("teammates", [(1.5, 0.0), (1.0, 0.8), (0.6, -0.3), (-1.5, 1.0)])
+    out = features(facing_up, np.arange(5))
+    np.testing.assert_allclose(column(out, "opponent_near_f", dim), 0.2 / NEAR_M, atol=1e-6)
+    np.testing.assert_allclose(column(out, "opponent_near_l", dim), 0.1 / NEAR_M, atol=1e-6)
+    np.testing.assert_allclose(column(out, "mates_nearer", dim), 3 / 4)
+    goal = features.field_half_length / FAR_M
+    np.testing.assert_allclose(column(out, "goal_f", dim), 0.0, atol=1e-6)
+    np.testing.assert_allclose(column(out, "goal_l", dim), -goal, atol=1e-6)  # on its right
+    np.testing.assert_allclose(column(out, "own_goal_l", dim), goal, atol=1e-6)
+    np.testing.assert_allclose(column(out, "ball_l", dim), -1.0 / FAR_M, atol=1e-6)
+
+
+def test_a_robot_beside_the_shot_line_is_across_it_on_that_side(game):
+    features, layout, rows, _ = game
+    dim = rows.shape[1]
+    ball = np.array([0.5, 0.0])  # the shot line is +x
+    for side in (+1.0, -1.0):
+        out = features(place(rows, layout, features, (0.2, 0.1 * side, 0.0), ball), np.arange(5))
+        np.testing.assert_allclose(column(out, "across", dim), 0.1 * side / FAR_M, atol=1e-6)
+        np.testing.assert_allclose(column(out, "behind", dim), -0.3 / FAR_M, atol=1e-6)
+        np.testing.assert_allclose(column(out, "stage_near_l", dim), -0.1 * side / NEAR_M,
+                                   atol=1e-6)
