@@ -391,6 +391,7 @@ def plot_rounds(history: Sequence[dict[str, Any]], out: Path) -> Path:
                     ys.append(value)
         ax.plot(xs, ys, marker="o", label=f"vs {opponent}")
     ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.set_xticks(sorted({int(h["round"]) for h in history}))
     ax.set_xlabel("round (0: the teacher's demonstrations; then DAgger, the student playing)")
     ax.set_ylabel("goal difference a match")
     ax.legend(fontsize=8)
