@@ -104,7 +104,9 @@ class ImitationConfig:
 
 @dataclass
 class TeamDataset:
-    """Aggregated (observation row, teacher action row) pairs, one row per robot and frame."""
+    """Aggregated (policy input row, target action row) pairs, one row per robot and frame: the
+    observation row with its features if any, the teacher's action with the switches' off
+    label (``switch_targets``)."""
 
     observations: list[np.ndarray] = field(default_factory=list)
     actions: list[np.ndarray] = field(default_factory=list)
@@ -294,7 +296,9 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
     torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
     seed = DATA_SEED_BASE + 10_000 * config.seed
+    # The data set holds what the fit reads: each row with its features, the fit's targets.
     data = TeamDataset()
+    features = _features(config)
     history: list[dict[str, Any]] = []
     started = time.perf_counter()
 
@@ -304,22 +308,15 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
         for opponent, side, match_seed in tqdm(_schedule(n, config.opponents, seed), desc=label,
                                                disable=not progress, leave=False):
             rows, labels, metrics = collect_match(opponent, side, match_seed, config, student)
-            data.add(rows, labels)
+            if features is not None:  # rows are frames x robots: row i is robot i % 5
+                rows = features(rows, np.arange(len(rows)))
+            data.add(rows, switch_targets(labels, config.off_label))
             by_opponent.setdefault(opponent, []).append(float(metrics["goal_diff"]))
         seed += n
         return by_opponent
 
-    features = _features(config)
-
-    def inputs() -> tuple[np.ndarray, np.ndarray]:
-        """The aggregated data, each row with its features (rows are frames x robots)."""
-        x, y = data.arrays()
-        if features is not None:
-            x = features(x, np.arange(len(x)))
-        return x, switch_targets(y, config.off_label)
-
     teacher_play = play(config.demo_matches, None, "demonstrations")
-    x, y = inputs()
+    x, y = data.arrays()
     # The observation normaliser is fixed from the demonstrations (VecNormalize's transform).
     mean, var = x.mean(axis=0).astype(np.float64), x.var(axis=0).astype(np.float64)
     normalizer = ObservationNormalizer(mean, var, clip=10.0, epsilon=1e-8)
@@ -332,7 +329,7 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
                 policy_kwargs=policy_kwargs, seed=config.seed, device="cpu")
 
     def refit(round_index: int, student_play: dict[str, list[float]]) -> None:
-        x, y = inputs()
+        x, y = data.arrays()
         loss = _fit(model, normalizer(x), y, config, rng)
         history.append({"round": round_index, "rows": len(x), "loss": loss,
                         "goal_diff": {k: float(np.mean(v)) for k, v in student_play.items()},

@@ -74,18 +74,20 @@ class EgocentricFeatures:
     @classmethod
     def from_env(cls, env: Any) -> EgocentricFeatures:
         from mavsoccer.envs.soccer.field import BALL_RADIUS
+        from mavsoccer.envs.soccer.observation import ObservationScales
 
         unwrapped = env.unwrapped
         config = unwrapped.config
         layout = unwrapped.observation_layout
         field = config.field
+        scales = ObservationScales.from_configs(field, config.robot)
         return cls(
             n_per_team=int(config.n_per_team),
             history=(layout["commands"].stop - layout["commands"].start) // 3,
-            half_x=field.length / 2 + field.boundary_margin,
-            half_y=field.width / 2 + field.boundary_margin,
-            max_speed=float(config.robot.max_speed),
-            max_angular_speed=float(config.robot.max_angular_speed),
+            half_x=scales.half_x,
+            half_y=scales.half_y,
+            max_speed=scales.max_speed,
+            max_angular_speed=scales.max_angular_speed,
             frame_dt=float(config.frame_dt),
             field_half_length=field.length / 2,
             contact_m=float(config.robot.radius) + BALL_RADIUS,
@@ -111,7 +113,9 @@ class EgocentricFeatures:
         heading = np.arctan2(own[:, 2], own[:, 3])
         commands = self.part(rows, "commands").reshape(len(rows), self.history, 3)
         dt = self.frame_dt
-        for k in range(self.history):  # dead reckoning over the commands, oldest first
+        # Dead reckoning over the commands, oldest first: kinematics.integrate_steps' midpoint
+        # rule, over all rows at once.
+        for k in range(self.history):
             # The game caps the (vx, vy) norm at max_speed (game.py); the row lists the action.
             cap = self.max_speed / np.maximum(np.hypot(commands[:, k, 0], commands[:, k, 1]), 1.0)
             vx = commands[:, k, 0] * cap
@@ -184,7 +188,7 @@ class EgocentricFeatures:
         }
         slot = np.zeros((len(rows), self.n_per_team))
         slot[pick, np.asarray(slots) % self.n_per_team] = 1.0
-        features = np.column_stack([*columns.values(), slot])
+        features = np.column_stack([*(columns[name] for name in FEATURE_NAMES), slot])
         return np.concatenate([rows, features], axis=1).astype(np.float32)
 
 

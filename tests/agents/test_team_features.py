@@ -202,3 +202,33 @@ def test_a_robot_beside_the_shot_line_is_across_it_on_that_side(game):
         np.testing.assert_allclose(column(out, "behind", dim), -0.3 / FAR_M, atol=1e-6)
         np.testing.assert_allclose(column(out, "stage_near_l", dim), -0.1 * side / NEAR_M,
                                    atol=1e-6)
+
+
+def test_dead_reckoning_is_the_project_integrators_midpoint_rule(game):
+    """Random rows against ``kinematics.integrate_steps`` run on each row alone."""
+    from mavsoccer.baselines.kinematics import integrate_steps
+
+    features, layout, rows, _ = game
+    dim, rng = rows.shape[1], np.random.default_rng(7)
+    many = np.repeat(rows[:1], 40, axis=0)
+    own, history = layout["self"], layout["commands"]
+    heading = rng.uniform(-np.pi, np.pi, 40)
+    many[:, own.start] = rng.uniform(-0.8, 0.8, 40)
+    many[:, own.start + 1] = rng.uniform(-0.8, 0.8, 40)
+    many[:, own.start + 2], many[:, own.start + 3] = np.sin(heading), np.cos(heading)
+    commands = rng.uniform(-0.7, 0.7, (40, features.history, 3))  # norms below the cap
+    many[:, history] = commands.reshape(40, -1)
+    many = many.astype(np.float32).astype(np.float64)  # what the row holds
+    out = features(many, np.arange(40))
+    for k in range(40):
+        pose = (many[k, own.start] * features.half_x, many[k, own.start + 1] * features.half_y,
+                math.atan2(many[k, own.start + 2], many[k, own.start + 3]))
+        steps = [(vx * features.max_speed, vy * features.max_speed,
+                  w * features.max_angular_speed, features.frame_dt)
+                 for vx, vy, w in many[k, history].reshape(-1, 3)]
+        x, y, h = integrate_steps(np.array(pose), steps, step_rule="midpoint")
+        predicted = out[k, dim + np.array([FEATURE_NAMES.index(n) for n in ("x", "y")])]
+        np.testing.assert_allclose(predicted * (features.half_x, features.half_y), (x, y),
+                                   atol=1e-5)
+        assert out[k, dim + FEATURE_NAMES.index("sin_heading")] == pytest.approx(math.sin(h),
+                                                                                abs=1e-6)
