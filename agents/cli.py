@@ -192,6 +192,7 @@ def _cmd_imitate(args: argparse.Namespace) -> int:
                              net_arch=tuple(args.net_arch), features=args.features,
                              off_label=args.off_label,
                              balance_switches=args.balance_switches,
+                             lr_schedule=args.lr_schedule,
                              opponents=tuple(args.opponents), seed=args.seed)
     path, history = train_imitation(config, out, progress=not args.no_progress)
     print(f"imitation: {history[-1]['rows']} labelled robot frames in "
@@ -415,6 +416,10 @@ def build_parser() -> argparse.ArgumentParser:
                     f"{defaults.off_label:g}: the teacher's own)")
     im.add_argument("--balance-switches", action="store_true",
                     help="weigh the kick's and dribbler's on and off frames equally in the fit")
+    im.add_argument("--lr-schedule", choices=("constant", "cosine"),
+                    default=defaults.lr_schedule,
+                    help="the fit's step size over its epochs: constant, or cosine (decays to 0 "
+                    "by each fit's end)")
     im.add_argument("--opponents", nargs="+", choices=("idle", "random", "scripted_team"),
                     default=list(defaults.opponents), metavar="NAME",
                     help="the teams the matches are played against, spread evenly (default "

@@ -43,9 +43,10 @@ from gymnasium import spaces
 from mavsoccer.envs import OMNI_SOCCER_5V5
 
 __all__ = ["ImitationConfig", "TeamDataset", "collect_match", "imitation_command",
-           "switch_targets", "train_imitation"]
+           "step_size_scale", "switch_targets", "train_imitation"]
 
 DATA_SEED_BASE = 20_000  # below evaluate.VALIDATION_SEED_BASE (500 000)
+LR_SCHEDULES = ("constant", "cosine")
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,10 @@ class ImitationConfig:
     epochs: int = 15  # per fit, over the whole aggregated data set
     batch_size: int = 1024
     learning_rate: float = 1e-3
+    # The fit's step size over its epochs: "constant", or "cosine" (decays to 0 by the fit's
+    # last batch; Loshchilov and Hutter 2017, "SGDR", without restarts), so that the student a
+    # round ends with is not the last of a noisy walk at the full step size.
+    lr_schedule: str = "constant"
     # The policy's exploration noise if PPO fine-tunes it (std e^-1.5 = 0.22 of an action unit).
     log_std_init: float = -1.5
     # What the policy sees beside each robot's observation row: "none", or "egocentric"
@@ -94,6 +99,9 @@ class ImitationConfig:
 
         if self.features not in FEATURE_SETS:
             raise ValueError(f"features must be one of {FEATURE_SETS}, got {self.features!r}")
+        if self.lr_schedule not in LR_SCHEDULES:
+            raise ValueError(f"lr_schedule must be one of {LR_SCHEDULES}, got "
+                             f"{self.lr_schedule!r}")
         if not -1.0 <= self.off_label <= 0.0:
             raise ValueError(f"off_label must be in [-1, 0], got {self.off_label}")
         unknown = set(self.opponents) - {"idle", "random", "scripted_team"}
@@ -217,6 +225,17 @@ def switch_targets(labels: np.ndarray, off_label: float) -> np.ndarray:
     return targets
 
 
+def step_size_scale(step: int, steps: int, schedule: str) -> float:
+    """The fit's learning rate at ``step`` of ``steps`` batches, as a fraction of the config's:
+    1 throughout ("constant"), or a half cosine from 1 at the first batch to 0 after the last
+    ("cosine")."""
+    if schedule == "constant":
+        return 1.0
+    if schedule == "cosine":
+        return float(0.5 * (1.0 + np.cos(np.pi * min(step, steps) / steps)))
+    raise ValueError(f"schedule must be one of {LR_SCHEDULES}, got {schedule!r}")
+
+
 def _loss_weights(y: np.ndarray, balance_switches: bool) -> np.ndarray:
     """Per row and action value: 1, or for the kick and dribble switches (if balanced) weights
     that give their on rows and off rows half of the loss each (mean weight 1)."""
@@ -239,6 +258,9 @@ def _fit(model: Any, x: np.ndarray, y: np.ndarray, config: ImitationConfig,
     params = (list(policy.mlp_extractor.policy_net.parameters())
               + list(policy.action_net.parameters()))
     optimizer = torch.optim.Adam(params, lr=config.learning_rate)
+    steps = config.epochs * -(-len(x) // config.batch_size)
+    scheduler = torch.optim.lr_scheduler.LambdaLR(
+        optimizer, lambda step: step_size_scale(step, steps, config.lr_schedule))
     xt, yt = torch.as_tensor(x), torch.as_tensor(y)
     wt = torch.as_tensor(_loss_weights(y, config.balance_switches))
     loss_value = float("nan")
@@ -251,6 +273,7 @@ def _fit(model: Any, x: np.ndarray, y: np.ndarray, config: ImitationConfig,
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
+            scheduler.step()
             total += float(loss.detach()) * len(batch)
         loss_value = total / len(x)
     return loss_value
@@ -280,8 +303,8 @@ def _schedule(n: int, opponents: Sequence[str], first_seed: int) -> list[tuple[s
 def train_imitation(config: ImitationConfig, run_dir: Path,
                     progress: bool = True) -> tuple[Path, list[dict[str, Any]]]:
     """Behaviour cloning and DAgger rounds. Writes ``run_dir``/``model.zip`` (the checkpoint),
-    ``meta.json`` (its record, as ``zoo.install_run`` expects) and ``learning_curve.png``;
-    returns the checkpoint's path and one record per round (data size, fit loss, the goal
+    ``meta.json`` (its record, as ``zoo.install_run`` expects) and ``learning_curve.png``, and
+    every round's student as ``rounds/<k>/`` (a ``model.zip`` and ``meta.json`` each); returns the checkpoint's path and one record per round (data size, fit loss, the goal
     difference per opponent of that round's matches: the teacher's in round 0, the student's
     after)."""
     import torch
@@ -328,12 +351,34 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
     model = PPO("MlpPolicy", DummyVecEnv([lambda: _spaces_env(observation_space, action_space)]),
                 policy_kwargs=policy_kwargs, seed=config.seed, device="cpu")
 
+    saved_kwargs = {"net_arch": list(config.net_arch), "activation_fn": "tanh",
+                    "log_std_init": config.log_std_init}
+    run_dir = Path(run_dir)
+
+    def save(path: Path) -> Path:
+        """The student as it is now, with the rounds so far in its record."""
+        meta = {"env_id": OMNI_SOCCER_5V5, "kind": "team", "robots": 5, "algo": "ppo",
+                "observation_features": config.features,
+                "seed": config.seed, "command": imitation_command(config),
+                "timesteps": history[-1]["rows"],  # labelled robot frames
+                "imitation": {**asdict(config), "opponents": list(config.opponents),
+                              "net_arch": list(config.net_arch)},
+                "rounds": list(history), "wall_time_s": round(time.perf_counter() - started, 1),
+                "env_kwargs": {"match_seconds": config.match_seconds, **config.env_kwargs}}
+        path = save_checkpoint(model, path / "model.zip", "ppo", "MlpPolicy", saved_kwargs,
+                               normalizer, meta)
+        (path.parent / "meta.json").write_text(json.dumps(meta, indent=2))
+        return path
+
     def refit(round_index: int, student_play: dict[str, list[float]]) -> None:
         x, y = data.arrays()
         loss = _fit(model, normalizer(x), y, config, rng)
         history.append({"round": round_index, "rows": len(x), "loss": loss,
                         "goal_diff": {k: float(np.mean(v)) for k, v in student_play.items()},
                         "wall_time_s": round(time.perf_counter() - started, 1)})
+        # Every round's student is kept (DAgger returns the best of them on validation
+        # matches; Ross et al. 2011, Algorithm 3.1): rounds/<k>/ is a run folder of its own.
+        save(run_dir / "rounds" / str(round_index))
         if progress:
             print(json.dumps(history[-1]))
 
@@ -342,20 +387,7 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
         student = _Student(model, mean, std, features)
         refit(k, play(config.dagger_matches, student, f"DAgger round {k}"))
 
-    meta = {"env_id": OMNI_SOCCER_5V5, "kind": "team", "robots": 5, "algo": "ppo",
-            "observation_features": config.features,
-            "seed": config.seed, "command": imitation_command(config),
-            "timesteps": history[-1]["rows"],  # labelled robot frames
-            "imitation": {**asdict(config), "opponents": list(config.opponents),
-                          "net_arch": list(config.net_arch)},
-            "rounds": history, "wall_time_s": round(time.perf_counter() - started, 1),
-            "env_kwargs": {"match_seconds": config.match_seconds, **config.env_kwargs}}
-    saved_kwargs = {"net_arch": list(config.net_arch), "activation_fn": "tanh",
-                    "log_std_init": config.log_std_init}
-    run_dir = Path(run_dir)
-    path = save_checkpoint(model, run_dir / "model.zip", "ppo", "MlpPolicy", saved_kwargs,
-                           normalizer, meta)
-    (run_dir / "meta.json").write_text(json.dumps(meta, indent=2))
+    path = save(run_dir)
     plot_rounds(history, run_dir / "learning_curve.png")
     return path, history
 
@@ -368,6 +400,8 @@ def imitation_command(config: ImitationConfig) -> str:
             + (f" --features {config.features}" if config.features != "none" else "")
             + (f" --off-label {config.off_label:g}" if config.off_label != 0.0 else "")
             + (" --balance-switches" if config.balance_switches else "")
+            + (f" --lr-schedule {config.lr_schedule}" if config.lr_schedule != "constant"
+               else "")
             + (f" --opponents {' '.join(config.opponents)}"
                if tuple(config.opponents) != ImitationConfig.opponents else ""))
 

@@ -3,11 +3,15 @@ the result is a checkpoint the leaderboard plays as a team."""
 
 from __future__ import annotations
 
+import json
+
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 
 import mavsoccer.envs  # noqa: F401
+from mavsoccer.agents.checkpoints import load_checkpoint
 from mavsoccer.agents.imitation import ImitationConfig, collect_match, train_imitation
 from mavsoccer.agents.policy_agent import checkpoint_agent
 from mavsoccer.baselines.rollout import play_episode
@@ -44,6 +48,13 @@ def test_imitation_fits_the_teacher_and_saves_a_team_checkpoint(tmp_path):
     assert (tmp_path / "meta.json").is_file() and (tmp_path / "learning_curve.png").is_file()
     assert [h["round"] for h in history] == [0, 1]
     assert history[1]["rows"] > history[0]["rows"]
+    # Every round's student is a run folder of its own; the last one is the run's checkpoint.
+    for k in (0, 1):
+        meta = json.loads((tmp_path / "rounds" / str(k) / "meta.json").read_text())
+        assert [h["round"] for h in meta["rounds"]] == list(range(k + 1))
+    last = load_checkpoint(tmp_path / "rounds" / "1" / "model.zip").policy.state_dict()
+    for name, value in load_checkpoint(path).policy.state_dict().items():
+        assert torch.equal(value, last[name]), name
     _, labels, _ = collect_match("idle", "blue", seed=20_000, config=SHORT)
     # The fit explains most of the teacher's action variance on its own data.
     assert history[0]["loss"] < 0.5 * float(np.mean(labels.var(axis=0)))
@@ -131,10 +142,25 @@ def test_the_recorded_command_reruns_the_config():
     from mavsoccer.agents.imitation import imitation_command
 
     config = ImitationConfig(opponents=("idle", "random"), features="egocentric",
-                             off_label=-1.0, balance_switches=True, net_arch=(64, 32))
+                             off_label=-1.0, balance_switches=True, net_arch=(64, 32),
+                             lr_schedule="cosine")
     command = imitation_command(config)
     assert "--opponents idle random" in command
     assert "--opponents" not in imitation_command(ImitationConfig())
     args = build_parser().parse_args(command.split()[1:])
     assert tuple(args.opponents) == config.opponents and tuple(args.net_arch) == (64, 32)
     assert args.features == "egocentric" and args.off_label == -1.0 and args.balance_switches
+    assert args.lr_schedule == "cosine"
+
+
+def test_the_cosine_step_size_falls_from_the_full_rate_to_zero():
+    from mavsoccer.agents.imitation import step_size_scale
+
+    steps = 200
+    scales = [step_size_scale(t, steps, "cosine") for t in range(steps + 1)]
+    assert scales[0] == 1.0 and scales[-1] == pytest.approx(0.0, abs=1e-12)
+    assert scales[100] == pytest.approx(0.5)
+    assert np.all(np.diff(scales) <= 0.0)  # never rises
+    assert {step_size_scale(t, steps, "constant") for t in (0, 100, 200)} == {1.0}
+    with pytest.raises(ValueError, match="lr_schedule"):
+        ImitationConfig(lr_schedule="linear")
