@@ -410,7 +410,8 @@ def build_parser() -> argparse.ArgumentParser:
                     f"(default {' '.join(map(str, defaults.net_arch))})")
     im.add_argument("--features", choices=_feature_sets(), default=defaults.features,
                     help="what the policy sees beside each robot's observation: none, or "
-                    "egocentric (agents/team_features.py)")
+                    "egocentric (agents/team_features.py), or egocentric_own (the same without the "
+                    "raw team-mate and opponent rows)")
     im.add_argument("--off-label", type=float, default=defaults.off_label,
                     help="the label for no kick and dribbler off, in [-1, 0] (default "
                     f"{defaults.off_label:g}: the teacher's own)")

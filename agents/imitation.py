@@ -71,7 +71,8 @@ class ImitationConfig:
     lr_schedule: str = "constant"
     # The policy's exploration noise if PPO fine-tunes it (std e^-1.5 = 0.22 of an action unit).
     log_std_init: float = -1.5
-    # What the policy sees beside each robot's observation row: "none", or "egocentric"
+    # What the policy sees beside each robot's observation row: "none", "egocentric", or
+    # "egocentric_own" (the same, the row's raw team-mate and opponent parts left out)
     # (agents/team_features.py: own pose carried over the commands in flight, the ball and the
     # shot line at the kicker's scale, the robot's slot).
     features: str = "none"
@@ -304,7 +305,8 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
                     progress: bool = True) -> tuple[Path, list[dict[str, Any]]]:
     """Behaviour cloning and DAgger rounds. Writes ``run_dir``/``model.zip`` (the checkpoint),
     ``meta.json`` (its record, as ``zoo.install_run`` expects) and ``learning_curve.png``, and
-    every round's student as ``rounds/<k>/`` (a ``model.zip`` and ``meta.json`` each); returns the checkpoint's path and one record per round (data size, fit loss, the goal
+    every round's student as ``rounds/<k>/`` (a ``model.zip`` and ``meta.json`` each).
+    Returns the checkpoint's path and one record per round (data size, fit loss, the goal
     difference per opponent of that round's matches: the teacher's in round 0, the student's
     after)."""
     import torch

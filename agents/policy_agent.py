@@ -55,7 +55,7 @@ class PolicyAgent:
             from mavsoccer.agents.team_features import feature_transform
 
             self.features = feature_transform(feature_set, env)
-            obs_shape = (obs_shape[0] - self.features.size,)
+            obs_shape = (obs_shape[0] - self.features.width_change,)
         if env_obs == obs_shape and (env.action_space == self.checkpoint.action_space
                                      if self.discrete else env_act == act_shape):
             self.robots = 0  # plays the env as trained

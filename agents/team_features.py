@@ -27,15 +27,22 @@ every team attacks +x).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
-__all__ = ["EGOCENTRIC", "FEATURE_NAMES", "FEATURE_SETS", "EgocentricFeatures", "feature_transform"]
+__all__ = ["EGOCENTRIC", "EGOCENTRIC_OWN", "FEATURE_NAMES", "FEATURE_SETS", "EgocentricFeatures",
+           "feature_transform"]
 
 EGOCENTRIC = "egocentric"
-FEATURE_SETS = ("none", EGOCENTRIC)
+# The same features, with the row's raw team-mate and opponent parts left out: the policy sees
+# the others only through the features (the nearest opponent, how many mates are nearer the
+# ball). A fit on the teacher's matches generalised better to other matches without those
+# 63 columns (docs/training.md, "The others' raw rows").
+EGOCENTRIC_OWN = "egocentric_own"
+FEATURE_SETS = ("none", EGOCENTRIC, EGOCENTRIC_OWN)
+OTHERS_PARTS = ("teammates", "opponents")
 
 NEAR_M = 0.4  # m: the fine scale (the kicker's zone is a few cm; staging is 0.2 m behind)
 FAR_M = 2.8  # m: the coarse scale (the observation's half field)
@@ -70,6 +77,7 @@ class EgocentricFeatures:
     field_half_length: float
     contact_m: float  # robot radius + ball radius
     layout: tuple[tuple[str, int, int], ...]  # (part, start, stop) of the observation row
+    dropped: tuple[str, ...] = ()  # parts of the row the output leaves out (OTHERS_PARTS)
 
     @classmethod
     def from_env(cls, env: Any) -> EgocentricFeatures:
@@ -96,7 +104,22 @@ class EgocentricFeatures:
 
     @property
     def size(self) -> int:
+        """The appended feature columns (the named ones, then the slot one-hot)."""
         return len(FEATURE_NAMES) + self.n_per_team
+
+    @property
+    def width_change(self) -> int:
+        """Output row width minus input row width: the features added, the dropped parts'
+        columns taken away."""
+        return self.size - sum(stop - start for part, start, stop in self.layout
+                               if part in self.dropped)
+
+    def _kept_columns(self, width: int) -> np.ndarray:
+        keep = np.ones(width, dtype=bool)
+        for part, start, stop in self.layout:
+            if part in self.dropped:
+                keep[start:stop] = False
+        return np.flatnonzero(keep)
 
     def part(self, rows: np.ndarray, name: str) -> np.ndarray:
         for part, start, stop in self.layout:
@@ -105,8 +128,9 @@ class EgocentricFeatures:
         raise KeyError(name)
 
     def __call__(self, rows: np.ndarray, slots: np.ndarray) -> np.ndarray:
-        """(k, obs_dim) observation rows and their robots' slots (k,) -> (k, obs_dim + size)
-        float32: each row with its features appended."""
+        """(k, obs_dim) observation rows and their robots' slots (k,) -> (k, obs_dim +
+        width_change) float32: each row (without its ``dropped`` parts) with its features
+        appended."""
         rows = np.asarray(rows, dtype=np.float64)
         own = self.part(rows, "self")
         x, y = own[:, 0] * self.half_x, own[:, 1] * self.half_y
@@ -189,6 +213,8 @@ class EgocentricFeatures:
         slot = np.zeros((len(rows), self.n_per_team))
         slot[pick, np.asarray(slots) % self.n_per_team] = 1.0
         features = np.column_stack([*(columns[name] for name in FEATURE_NAMES), slot])
+        if self.dropped:
+            rows = rows[:, self._kept_columns(rows.shape[1])]
         return np.concatenate([rows, features], axis=1).astype(np.float32)
 
 
@@ -196,4 +222,7 @@ def feature_transform(name: str, env: Any) -> EgocentricFeatures | None:
     """The transform of feature set ``name`` for ``env`` (``None`` for ``"none"``)."""
     if name not in FEATURE_SETS:
         raise ValueError(f"observation features must be one of {FEATURE_SETS}, got {name!r}")
-    return None if name == "none" else EgocentricFeatures.from_env(env)
+    if name == "none":
+        return None
+    features = EgocentricFeatures.from_env(env)
+    return replace(features, dropped=OTHERS_PARTS) if name == EGOCENTRIC_OWN else features

@@ -70,7 +70,7 @@ class TeamVecEnv(VecEnv):
 
         self.features = feature_transform(observation_features, probe)
         features = self.features
-        self.row_dim = self.obs_dim + (int(features.size) if features is not None else 0)
+        self.row_dim = self.obs_dim + (int(features.width_change) if features is not None else 0)
         self.slots = np.arange(self.robots)
         self.action_dim = probe.action_space.shape[0] // self.robots
         low = float(probe.observation_space.low.min())

@@ -126,6 +126,21 @@ def test_slots_are_one_hot_and_extreme_rows_stay_finite(game):
         assert np.all(np.isfinite(extreme))
 
 
+def test_the_own_set_is_the_egocentric_row_without_the_others_raw_parts(game):
+    features, _, rows, env = game
+    own = feature_transform("egocentric_own", env)
+    full = features(rows, np.arange(5))
+    out = own(rows, np.arange(5))
+    layout = {part: (start, stop) for part, start, stop in features.layout}
+    others = np.r_[slice(*layout["teammates"]), slice(*layout["opponents"])]
+    assert out.shape == (5, rows.shape[1] + own.width_change) and own.width_change < 0
+    np.testing.assert_array_equal(out, np.delete(full, others, axis=1))
+    # The features still see the others: the nearest opponent is the same in both.
+    index = FEATURE_NAMES.index("opponent_distance")
+    np.testing.assert_array_equal(out[:, out.shape[1] - own.size + index],
+                                  full[:, rows.shape[1] + index])
+
+
 def test_unknown_feature_sets_are_refused(game):
     *_, env = game
     assert feature_transform("none", env) is None
