@@ -183,6 +183,7 @@ def _cmd_imitate(args: argparse.Namespace) -> int:
     for name in ("demo_matches", "dagger_matches", "epochs"):
         inputs.check_count(getattr(args, name), "--" + name.replace("_", "-"))
     inputs.check_count(args.dagger_rounds, "--dagger-rounds", minimum=0)
+    inputs.check_count(args.select_matches, "--select-matches", minimum=0)
     for width in args.net_arch:
         inputs.check_count(width, "--net-arch")
     out = Path(args.out or f"runs/OmniSoccer5v5-v0/imitation/{args.seed}")
@@ -192,7 +193,7 @@ def _cmd_imitate(args: argparse.Namespace) -> int:
                              net_arch=tuple(args.net_arch), features=args.features,
                              off_label=args.off_label,
                              balance_switches=args.balance_switches,
-                             lr_schedule=args.lr_schedule,
+                             lr_schedule=args.lr_schedule, select_matches=args.select_matches,
                              opponents=tuple(args.opponents), seed=args.seed)
     path, history = train_imitation(config, out, progress=not args.no_progress)
     print(f"imitation: {history[-1]['rows']} labelled robot frames in "
@@ -421,6 +422,10 @@ def build_parser() -> argparse.ArgumentParser:
                     default=defaults.lr_schedule,
                     help="the fit's step size over its epochs: constant, or cosine (decays to 0 "
                     "by each fit's end)")
+    im.add_argument("--select-matches", type=int, default=defaults.select_matches,
+                    metavar="N", help="play every round's student N validation matches against "
+                    "each opponent and keep the best (DAgger's selection; default 0: the last "
+                    "round's)")
     im.add_argument("--opponents", nargs="+", choices=("idle", "random", "scripted_team"),
                     default=list(defaults.opponents), metavar="NAME",
                     help="the teams the matches are played against, spread evenly (default "

@@ -43,9 +43,12 @@ from gymnasium import spaces
 from mavsoccer.envs import OMNI_SOCCER_5V5
 
 __all__ = ["ImitationConfig", "TeamDataset", "collect_match", "imitation_command",
-           "step_size_scale", "switch_targets", "train_imitation"]
+           "step_size_scale", "switch_targets", "train_imitation", "validation_goal_diff"]
 
 DATA_SEED_BASE = 20_000  # below evaluate.VALIDATION_SEED_BASE (500 000)
+# Matches that choose among the rounds' students: inside the validation range, far from both
+# its other users (evaluate.VALIDATION_SEED_BASE + seed) and the held-out 1 000 000 on.
+SELECTION_SEED_BASE = 800_000
 LR_SCHEDULES = ("constant", "cosine")
 
 
@@ -85,12 +88,19 @@ class ImitationConfig:
     # in a match against idle), so an unweighted fit learns "never": weigh each switch's on and
     # off rows equally in the loss (class balancing).
     balance_switches: bool = False
+    # DAgger returns the best of its rounds' students on validation matches (Ross et al. 2011,
+    # Algorithm 3.1): with select_matches > 0 every round's student plays that many matches
+    # against each opponent (the same seeds for every round) and the best mean goal difference
+    # is the run's checkpoint; 0 keeps the last round's.
+    select_matches: int = 0
     seed: int = 0
     env_kwargs: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.demo_matches < 1 or self.dagger_rounds < 0 or self.dagger_matches < 0:
             raise ValueError("demo_matches must be >= 1, dagger_rounds and dagger_matches >= 0")
+        if self.select_matches < 0:
+            raise ValueError(f"select_matches must be >= 0, got {self.select_matches}")
         if self.match_seconds <= 0 or self.epochs < 1 or self.batch_size < 1:
             raise ValueError("match_seconds, epochs and batch_size must be positive")
         if not self.net_arch or any(int(w) < 1 for w in self.net_arch):
@@ -174,6 +184,38 @@ def collect_match(opponent: str, side: str, seed: int, config: ImitationConfig,
     finally:
         env.close()
     return (np.concatenate(rows), np.concatenate(labels), metrics)
+
+
+def validation_goal_diff(checkpoint: Path, config: ImitationConfig,
+                         progress: bool = False) -> dict[str, float]:
+    """Mean goal difference a match of a team checkpoint against each of ``config.opponents``
+    over ``config.select_matches`` validation matches each (half of them on either side;
+    seeds from ``SELECTION_SEED_BASE``), as the leaderboard plays it (``PolicyAgent``)."""
+    from tqdm.auto import tqdm
+
+    from mavsoccer.agents.policy_agent import PolicyAgent
+
+    first = SELECTION_SEED_BASE + 10_000 * config.seed
+    by_opponent: dict[str, list[float]] = {}
+    schedule = _schedule(config.select_matches * len(set(config.opponents)),
+                         tuple(dict.fromkeys(config.opponents)), first)
+    for opponent, side, seed in tqdm(schedule, desc=f"selection {Path(checkpoint).parent.name}",
+                                     disable=not progress, leave=False):
+        env = _match_env(opponent, side, config.match_seconds, config.env_kwargs)
+        try:
+            agent = PolicyAgent(env, checkpoint)
+            observation, info = env.reset(seed=seed)
+            agent.reset(seed)
+            done = False
+            while not done:
+                observation, _, terminated, truncated, info = env.step(
+                    agent.act(observation, info))
+                done = terminated or truncated
+            by_opponent.setdefault(opponent, []).append(
+                float(env.unwrapped.episode_metrics()["goal_diff"]))
+        finally:
+            env.close()
+    return {opponent: float(np.mean(v)) for opponent, v in by_opponent.items()}
 
 
 def _spaces_env(observation_space: spaces.Box, action_space: spaces.Box) -> gym.Env:
@@ -357,6 +399,8 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
                     "log_std_init": config.log_std_init}
     run_dir = Path(run_dir)
 
+    selection: dict[str, Any] = {}
+
     def save(path: Path) -> Path:
         """The student as it is now, with the rounds so far in its record."""
         meta = {"env_id": OMNI_SOCCER_5V5, "kind": "team", "robots": 5, "algo": "ppo",
@@ -367,6 +411,8 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
                               "net_arch": list(config.net_arch)},
                 "rounds": list(history), "wall_time_s": round(time.perf_counter() - started, 1),
                 "env_kwargs": {"match_seconds": config.match_seconds, **config.env_kwargs}}
+        if selection:
+            meta["selection"] = selection
         path = save_checkpoint(model, path / "model.zip", "ppo", "MlpPolicy", saved_kwargs,
                                normalizer, meta)
         (path.parent / "meta.json").write_text(json.dumps(meta, indent=2))
@@ -389,6 +435,20 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
         student = _Student(model, mean, std, features)
         refit(k, play(config.dagger_matches, student, f"DAgger round {k}"))
 
+    if config.select_matches:
+        from mavsoccer.agents.checkpoints import load_checkpoint
+
+        scores = {str(h["round"]): validation_goal_diff(
+            run_dir / "rounds" / str(h["round"]) / "model.zip", config, progress)
+            for h in history}
+        best = max(scores, key=lambda k: (float(np.mean(list(scores[k].values()))), int(k)))
+        model.policy.load_state_dict(
+            load_checkpoint(run_dir / "rounds" / best / "model.zip").policy.state_dict())
+        selection = {"round": int(best), "matches_per_opponent": config.select_matches,
+                     "first_seed": SELECTION_SEED_BASE + 10_000 * config.seed,
+                     "goal_diff": scores}
+        if progress:
+            print(json.dumps({"selection": selection}))
     path = save(run_dir)
     plot_rounds(history, run_dir / "learning_curve.png")
     return path, history
@@ -404,6 +464,7 @@ def imitation_command(config: ImitationConfig) -> str:
             + (" --balance-switches" if config.balance_switches else "")
             + (f" --lr-schedule {config.lr_schedule}" if config.lr_schedule != "constant"
                else "")
+            + (f" --select-matches {config.select_matches}" if config.select_matches else "")
             + (f" --opponents {' '.join(config.opponents)}"
                if tuple(config.opponents) != ImitationConfig.opponents else ""))
 

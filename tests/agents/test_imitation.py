@@ -4,6 +4,7 @@ the result is a checkpoint the leaderboard plays as a team."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -135,6 +136,8 @@ def test_bad_configs_are_refused():
         ImitationConfig(net_arch=())
     with pytest.raises(ValueError, match="net_arch"):
         ImitationConfig(net_arch=(256, 0))
+    with pytest.raises(ValueError, match="select_matches"):
+        ImitationConfig(select_matches=-1)
 
 
 def test_the_recorded_command_reruns_the_config():
@@ -164,3 +167,50 @@ def test_the_cosine_step_size_falls_from_the_full_rate_to_zero():
     assert {step_size_scale(t, steps, "constant") for t in (0, 100, 200)} == {1.0}
     with pytest.raises(ValueError, match="lr_schedule"):
         ImitationConfig(lr_schedule="linear")
+
+
+def test_selection_keeps_the_round_that_plays_best_on_validation(tmp_path, monkeypatch):
+    from dataclasses import replace
+
+    from mavsoccer.agents import imitation
+
+    played = []
+
+    def fake_scores(checkpoint, config, progress=False):
+        played.append(Path(checkpoint).parent.name)
+        # Round 0 (behaviour cloning alone) is made the best on validation.
+        return {"idle": 1.0 if Path(checkpoint).parent.name == "0" else 0.0, "random": 0.5}
+
+    monkeypatch.setattr(imitation, "validation_goal_diff", fake_scores)
+    config = replace(SHORT, select_matches=2)
+    path, _ = train_imitation(config, tmp_path, progress=False)
+    assert played == ["0", "1"]
+    meta = json.loads((tmp_path / "meta.json").read_text())
+    assert meta["selection"]["round"] == 0 and set(meta["selection"]["goal_diff"]) == {"0", "1"}
+    assert "--select-matches 2" in meta["command"]
+    chosen = load_checkpoint(tmp_path / "rounds" / "0" / "model.zip").policy.state_dict()
+    last = load_checkpoint(tmp_path / "rounds" / "1" / "model.zip").policy.state_dict()
+    final = load_checkpoint(path).policy.state_dict()
+    assert all(torch.equal(value, chosen[name]) for name, value in final.items())
+    assert not all(torch.equal(value, last[name]) for name, value in final.items())
+
+
+def test_validation_matches_play_the_checkpoint_on_both_sides(tmp_path, monkeypatch):
+    from dataclasses import replace
+
+    from mavsoccer.agents import imitation
+
+    config = replace(SHORT, dagger_rounds=0, match_seconds=1.0, opponents=("idle", "random"))
+    path, _ = train_imitation(config, tmp_path, progress=False)
+    matches = []
+    match_env = imitation._match_env
+
+    def recording(opponent, side, *args):
+        matches.append((opponent, side))
+        return match_env(opponent, side, *args)
+
+    monkeypatch.setattr(imitation, "_match_env", recording)
+    scores = imitation.validation_goal_diff(path, replace(config, select_matches=2))
+    assert set(scores) == {"idle", "random"} and all(np.isfinite(list(scores.values())))
+    assert sorted(matches) == [("idle", "blue"), ("idle", "yellow"), ("random", "blue"),
+                               ("random", "yellow")]
