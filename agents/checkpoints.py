@@ -31,6 +31,7 @@ __all__ = [
     "CheckpointError",
     "ObservationNormalizer",
     "load_checkpoint",
+    "copy_checkpoint",
     "save_checkpoint",
     "space_from_json",
     "space_to_json",
@@ -201,6 +202,24 @@ def save_checkpoint(model: Any, path: Path, algo: str, policy: str,
     with zipfile.ZipFile(path, "a") as archive:
         archive.writestr(META_MEMBER, json.dumps(record, indent=2))
     return path
+
+
+def copy_checkpoint(source: Path, target: Path, meta: dict[str, Any]) -> Path:
+    """Copy checkpoint ``source`` to ``target`` with its ``mavsoccer.json`` entries updated by
+    ``meta`` (the weights and every other member as they are). Written under a temporary name
+    and renamed, so ``target`` may be ``source``."""
+    source, target = Path(source), Path(target)
+    record = {**read_checkpoint_meta(source), **meta}
+    target.parent.mkdir(parents=True, exist_ok=True)
+    partial = target.with_name(target.name + ".partial")
+    with zipfile.ZipFile(source) as old, zipfile.ZipFile(partial, "w",
+                                                         zipfile.ZIP_DEFLATED) as new:
+        for item in old.infolist():
+            if item.filename != META_MEMBER:
+                new.writestr(item, old.read(item.filename))
+        new.writestr(META_MEMBER, json.dumps(record, indent=2))
+    partial.replace(target)
+    return target
 
 
 def read_checkpoint_meta(path: Path) -> dict[str, Any]:

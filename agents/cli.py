@@ -179,6 +179,14 @@ def _cmd_imitate(args: argparse.Namespace) -> int:
     from mavsoccer.agents import inputs
     from mavsoccer.agents.imitation import ImitationConfig, train_imitation
 
+    if args.reselect:
+        from mavsoccer.agents.imitation import select_round
+
+        inputs.check_count(args.select_matches, "--select-matches")
+        path = select_round(Path(args.reselect), args.select_matches,
+                            progress=not args.no_progress)
+        print(f"imitation: {path} is now the best round on validation")
+        return 0
     inputs.check_seed(args.seed, "--seed")
     for name in ("demo_matches", "dagger_matches", "epochs"):
         inputs.check_count(getattr(args, name), "--" + name.replace("_", "-"))
@@ -426,6 +434,8 @@ def build_parser() -> argparse.ArgumentParser:
                     metavar="N", help="play every round's student N validation matches against "
                     "each opponent and keep the best (DAgger's selection; default 0: the last "
                     "round's)")
+    im.add_argument("--reselect", metavar="RUN_DIR", help="train nothing: choose among a "
+                    "finished run's rounds again, with --select-matches N")
     im.add_argument("--opponents", nargs="+", choices=("idle", "random", "scripted_team"),
                     default=list(defaults.opponents), metavar="NAME",
                     help="the teams the matches are played against, spread evenly (default "

@@ -32,7 +32,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -43,7 +43,8 @@ from gymnasium import spaces
 from mavsoccer.envs import OMNI_SOCCER_5V5
 
 __all__ = ["ImitationConfig", "TeamDataset", "collect_match", "imitation_command",
-           "step_size_scale", "switch_targets", "train_imitation", "validation_goal_diff"]
+           "run_config", "select_round", "step_size_scale", "switch_targets",
+           "train_imitation", "validation_goal_diff"]
 
 DATA_SEED_BASE = 20_000  # below evaluate.VALIDATION_SEED_BASE (500 000)
 # Matches that choose among the rounds' students: inside the validation range, far from both
@@ -399,8 +400,6 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
                     "log_std_init": config.log_std_init}
     run_dir = Path(run_dir)
 
-    selection: dict[str, Any] = {}
-
     def save(path: Path) -> Path:
         """The student as it is now, with the rounds so far in its record."""
         meta = {"env_id": OMNI_SOCCER_5V5, "kind": "team", "robots": 5, "algo": "ppo",
@@ -411,8 +410,6 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
                               "net_arch": list(config.net_arch)},
                 "rounds": list(history), "wall_time_s": round(time.perf_counter() - started, 1),
                 "env_kwargs": {"match_seconds": config.match_seconds, **config.env_kwargs}}
-        if selection:
-            meta["selection"] = selection
         path = save_checkpoint(model, path / "model.zip", "ppo", "MlpPolicy", saved_kwargs,
                                normalizer, meta)
         (path.parent / "meta.json").write_text(json.dumps(meta, indent=2))
@@ -435,23 +432,52 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
         student = _Student(model, mean, std, features)
         refit(k, play(config.dagger_matches, student, f"DAgger round {k}"))
 
-    if config.select_matches:
-        from mavsoccer.agents.checkpoints import load_checkpoint
-
-        scores = {str(h["round"]): validation_goal_diff(
-            run_dir / "rounds" / str(h["round"]) / "model.zip", config, progress)
-            for h in history}
-        best = max(scores, key=lambda k: (float(np.mean(list(scores[k].values()))), int(k)))
-        model.policy.load_state_dict(
-            load_checkpoint(run_dir / "rounds" / best / "model.zip").policy.state_dict())
-        selection = {"round": int(best), "matches_per_opponent": config.select_matches,
-                     "first_seed": SELECTION_SEED_BASE + 10_000 * config.seed,
-                     "goal_diff": scores}
-        if progress:
-            print(json.dumps({"selection": selection}))
     path = save(run_dir)
     plot_rounds(history, run_dir / "learning_curve.png")
+    if config.select_matches:
+        path = select_round(run_dir, config.select_matches, progress)
     return path, history
+
+
+def run_config(run_dir: Path) -> ImitationConfig:
+    """The ``ImitationConfig`` a finished run recorded (its ``meta.json``)."""
+    recorded = dict(json.loads((Path(run_dir) / "meta.json").read_text())["imitation"])
+    for key in ("opponents", "net_arch"):
+        recorded[key] = tuple(recorded[key])
+    return ImitationConfig(**recorded)
+
+
+def select_round(run_dir: Path, matches: int, progress: bool = False) -> Path:
+    """DAgger's last step: every round's student of the run in ``run_dir`` (``rounds/<k>/``)
+    plays ``matches`` validation matches against each of its opponents
+    (``validation_goal_diff``), and the best mean goal difference (the later round on a tie)
+    becomes the run's ``model.zip`` and ``meta.json``, its record naming the round and every
+    round's scores. Also runs on a finished run (``mavsoccer imitate --reselect RUN_DIR``)."""
+    from mavsoccer.agents.checkpoints import copy_checkpoint
+
+    run_dir = Path(run_dir)
+    config = replace(run_config(run_dir), select_matches=int(matches))
+    folder = run_dir / "rounds"
+    rounds = sorted(int(p.name) for p in folder.iterdir() if p.name.isdigit()) \
+        if folder.is_dir() else []
+    if not rounds:
+        raise ValueError(f"{run_dir} has no rounds/<k>/ students to choose from")
+    started = time.perf_counter()
+    scores = {str(k): validation_goal_diff(run_dir / "rounds" / str(k) / "model.zip", config,
+                                           progress) for k in rounds}
+    best = max(scores, key=lambda k: (float(np.mean(list(scores[k].values()))), int(k)))
+    meta = json.loads((run_dir / "meta.json").read_text())
+    meta.update({"command": imitation_command(config),
+                 "imitation": {**meta["imitation"], "select_matches": config.select_matches},
+                 "selection": {"round": int(best), "matches_per_opponent": config.select_matches,
+                               "first_seed": SELECTION_SEED_BASE + 10_000 * config.seed,
+                               "goal_diff": scores,
+                               "wall_time_s": round(time.perf_counter() - started, 1)}})
+    path = copy_checkpoint(run_dir / "rounds" / best / "model.zip", run_dir / "model.zip", meta)
+    (run_dir / "meta.json").write_text(json.dumps(meta, indent=2))
+    if progress:
+        print(json.dumps({"selection": meta["selection"]}))
+    return path
 
 
 def imitation_command(config: ImitationConfig) -> str:

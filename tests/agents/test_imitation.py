@@ -194,6 +194,21 @@ def test_selection_keeps_the_round_that_plays_best_on_validation(tmp_path, monke
     assert all(torch.equal(value, chosen[name]) for name, value in final.items())
     assert not all(torch.equal(value, last[name]) for name, value in final.items())
 
+    # Choosing again on a finished run (mavsoccer imitate --reselect) with other scores.
+    from mavsoccer.agents.cli import main
+
+    monkeypatch.setattr(imitation, "validation_goal_diff",
+                        lambda checkpoint, config, progress=False:
+                        {"idle": float(Path(checkpoint).parent.name), "random": 0.0})
+    assert main(["imitate", "--reselect", str(tmp_path), "--select-matches", "3",
+                 "--no-progress"]) == 0
+    meta = json.loads((tmp_path / "meta.json").read_text())
+    assert meta["selection"]["round"] == 1 and "--select-matches 3" in meta["command"]
+    final = load_checkpoint(path).policy.state_dict()
+    assert all(torch.equal(value, last[name]) for name, value in final.items())
+    with pytest.raises(ValueError, match="no rounds"):
+        imitation.select_round(tmp_path / "rounds" / "0", 3)
+
 
 def test_validation_matches_play_the_checkpoint_on_both_sides(tmp_path, monkeypatch):
     from dataclasses import replace
