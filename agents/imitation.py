@@ -475,6 +475,7 @@ def select_round(run_dir: Path, matches: int, progress: bool = False) -> Path:
                                "wall_time_s": round(time.perf_counter() - started, 1)}})
     path = copy_checkpoint(run_dir / "rounds" / best / "model.zip", run_dir / "model.zip", meta)
     (run_dir / "meta.json").write_text(json.dumps(meta, indent=2))
+    plot_rounds(meta["rounds"], run_dir / "learning_curve.png", meta["selection"])
     if progress:
         print(json.dumps({"selection": meta["selection"]}))
     return path
@@ -495,28 +496,41 @@ def imitation_command(config: ImitationConfig) -> str:
                if tuple(config.opponents) != ImitationConfig.opponents else ""))
 
 
-def plot_rounds(history: Sequence[dict[str, Any]], out: Path) -> Path:
-    """Goal difference a match per opponent against the round (0: the teacher's own play)."""
+def plot_rounds(history: Sequence[dict[str, Any]], out: Path,
+                selection: dict[str, Any] | None = None) -> Path:
+    """Goal difference a match per opponent of each round's student: in the DAgger matches it
+    played (round k's matches are played by the student of round k - 1), with ``selection`` on
+    the validation matches too (the chosen round marked); the teacher's own level dotted."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 3.6))
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
     opponents = sorted({k.removeprefix("teacher vs ") for h in history for k in h["goal_diff"]})
     for opponent in opponents:
-        xs, ys = [], []
-        for h in history:
-            for key, value in h["goal_diff"].items():
-                if key.removeprefix("teacher vs ") == opponent:
-                    xs.append(h["round"])
-                    ys.append(value)
-        ax.plot(xs, ys, marker="o", label=f"vs {opponent}")
+        teacher = history[0]["goal_diff"].get(f"teacher vs {opponent}")
+        played = [(int(h["round"]) - 1, h["goal_diff"][opponent]) for h in history[1:]
+                  if opponent in h["goal_diff"]]
+        line, = ax.plot([k for k, _ in played], [v for _, v in played], marker="o",
+                        label=f"vs {opponent}: its DAgger matches")
+        if teacher is not None:
+            ax.axhline(teacher, color=line.get_color(), lw=0.8, ls=":",
+                       label=f"vs {opponent}: the teacher")
+        if selection:
+            rounds = sorted(selection["goal_diff"], key=int)
+            ax.plot([int(k) for k in rounds],
+                    [selection["goal_diff"][k].get(opponent, np.nan) for k in rounds],
+                    ls="--", marker="s", color=line.get_color(),
+                    label=f"vs {opponent}: validation matches")
+    if selection:
+        ax.axvline(selection["round"], color="0.3", lw=0.8, ls="-.",
+                   label=f"chosen: round {selection['round']}")
     ax.axhline(0.0, color="0.6", lw=0.8)
     ax.set_xticks(sorted({int(h["round"]) for h in history}))
-    ax.set_xlabel("round (0: the teacher's demonstrations; then DAgger, the student playing)")
+    ax.set_xlabel("student after round k (0: behaviour cloning; then DAgger)")
     ax.set_ylabel("goal difference a match")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
     ax.set_title("Imitation of scripted_team", fontsize=10)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
