@@ -8,8 +8,9 @@ slip map), and the student is one policy shared by the team's five robots, actin
 robot's own mirrored observation only (``observation.py``), with no planner or memory of its
 own; ``features="egocentric"`` appends values computed from that row alone
 (``team_features.py``: the pose dead-reckoned over the commands in flight, the ball and the
-shot line at the kicker's scale). It learns in two steps, top to bottom in
-:func:`train_imitation`:
+shot line at the kicker's scale), and ``"egocentric_own"`` also leaves out the row's raw
+team-mate and opponent parts. It learns in two steps, top to bottom in
+:func:`train_imitation`, and can then choose among its rounds (:func:`select_round`):
 
 1. **Behaviour cloning** (Pomerleau 1991, "Efficient Training of Artificial Neural Networks
    for Autonomous Navigation"): the teacher plays matches against a mix of opponents, and every
@@ -20,11 +21,14 @@ shot line at the kicker's scale). It learns in two steps, top to bottom in
    same observations and infos, says what it would have done, and the labelled frames join the
    data set; refit, repeat. A clone that only ever saw the teacher's states drifts into states
    the teacher never visits; DAgger labels exactly those.
+3. **The best round** (``select_matches``): DAgger returns the best of its rounds' policies on
+   validation matches, not the last (Ross et al. 2011, Algorithm 3.1); ours differ from round
+   to round by more than a goal a match.
 
 The result is an ordinary SB3 PPO checkpoint (``checkpoints.save_checkpoint``): the leaderboard
 plays it like any learned team (``PolicyAgent`` computes the checkpoint's features from the
-plain observation; the self-play trainer does not add them, so PPO cannot start from a student
-on features). Data seeds are below the validation range (``evaluate.VALIDATION_SEED_BASE``).
+plain observation; ``finetune.py`` starts PPO from one). Data seeds are below the validation
+range (``evaluate.VALIDATION_SEED_BASE``).
 """
 
 from __future__ import annotations
@@ -185,38 +189,6 @@ def collect_match(opponent: str, side: str, seed: int, config: ImitationConfig,
     finally:
         env.close()
     return (np.concatenate(rows), np.concatenate(labels), metrics)
-
-
-def validation_goal_diff(checkpoint: Path, config: ImitationConfig,
-                         progress: bool = False) -> dict[str, float]:
-    """Mean goal difference a match of a team checkpoint against each of ``config.opponents``
-    over ``config.select_matches`` validation matches each (half of them on either side;
-    seeds from ``SELECTION_SEED_BASE``), as the leaderboard plays it (``PolicyAgent``)."""
-    from tqdm.auto import tqdm
-
-    from mavsoccer.agents.policy_agent import PolicyAgent
-
-    first = SELECTION_SEED_BASE + 10_000 * config.seed
-    by_opponent: dict[str, list[float]] = {}
-    schedule = _schedule(config.select_matches * len(set(config.opponents)),
-                         tuple(dict.fromkeys(config.opponents)), first)
-    for opponent, side, seed in tqdm(schedule, desc=f"selection {Path(checkpoint).parent.name}",
-                                     disable=not progress, leave=False):
-        env = _match_env(opponent, side, config.match_seconds, config.env_kwargs)
-        try:
-            agent = PolicyAgent(env, checkpoint)
-            observation, info = env.reset(seed=seed)
-            agent.reset(seed)
-            done = False
-            while not done:
-                observation, _, terminated, truncated, info = env.step(
-                    agent.act(observation, info))
-                done = terminated or truncated
-            by_opponent.setdefault(opponent, []).append(
-                float(env.unwrapped.episode_metrics()["goal_diff"]))
-        finally:
-            env.close()
-    return {opponent: float(np.mean(v)) for opponent, v in by_opponent.items()}
 
 
 def _spaces_env(observation_space: spaces.Box, action_space: spaces.Box) -> gym.Env:
@@ -432,11 +404,45 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
         student = _Student(model, mean, std, features)
         refit(k, play(config.dagger_matches, student, f"DAgger round {k}"))
 
+    from mavsoccer.agents.imitation_plot import plot_rounds
+
     path = save(run_dir)
     plot_rounds(history, run_dir / "learning_curve.png")
     if config.select_matches:
         path = select_round(run_dir, config.select_matches, progress)
     return path, history
+
+
+def validation_goal_diff(checkpoint: Path, config: ImitationConfig,
+                         progress: bool = False) -> dict[str, float]:
+    """Mean goal difference a match of a team checkpoint against each of ``config.opponents``
+    over ``config.select_matches`` validation matches each (half of them on either side;
+    seeds from ``SELECTION_SEED_BASE``), as the leaderboard plays it (``PolicyAgent``)."""
+    from tqdm.auto import tqdm
+
+    from mavsoccer.agents.policy_agent import PolicyAgent
+
+    first = SELECTION_SEED_BASE + 10_000 * config.seed
+    by_opponent: dict[str, list[float]] = {}
+    schedule = _schedule(config.select_matches * len(set(config.opponents)),
+                         tuple(dict.fromkeys(config.opponents)), first)
+    for opponent, side, seed in tqdm(schedule, desc=f"selection {Path(checkpoint).parent.name}",
+                                     disable=not progress, leave=False):
+        env = _match_env(opponent, side, config.match_seconds, config.env_kwargs)
+        try:
+            agent = PolicyAgent(env, checkpoint)
+            observation, info = env.reset(seed=seed)
+            agent.reset(seed)
+            done = False
+            while not done:
+                observation, _, terminated, truncated, info = env.step(
+                    agent.act(observation, info))
+                done = terminated or truncated
+            by_opponent.setdefault(opponent, []).append(
+                float(env.unwrapped.episode_metrics()["goal_diff"]))
+        finally:
+            env.close()
+    return {opponent: float(np.mean(v)) for opponent, v in by_opponent.items()}
 
 
 def run_config(run_dir: Path) -> ImitationConfig:
@@ -475,6 +481,8 @@ def select_round(run_dir: Path, matches: int, progress: bool = False) -> Path:
                                "wall_time_s": round(time.perf_counter() - started, 1)}})
     path = copy_checkpoint(run_dir / "rounds" / best / "model.zip", run_dir / "model.zip", meta)
     (run_dir / "meta.json").write_text(json.dumps(meta, indent=2))
+    from mavsoccer.agents.imitation_plot import plot_rounds
+
     plot_rounds(meta["rounds"], run_dir / "learning_curve.png", meta["selection"])
     if progress:
         print(json.dumps({"selection": meta["selection"]}))
@@ -494,45 +502,3 @@ def imitation_command(config: ImitationConfig) -> str:
             + (f" --select-matches {config.select_matches}" if config.select_matches else "")
             + (f" --opponents {' '.join(config.opponents)}"
                if tuple(config.opponents) != ImitationConfig.opponents else ""))
-
-
-def plot_rounds(history: Sequence[dict[str, Any]], out: Path,
-                selection: dict[str, Any] | None = None) -> Path:
-    """Goal difference a match per opponent of each round's student: in the DAgger matches it
-    played (round k's matches are played by the student of round k - 1), with ``selection`` on
-    the validation matches too (the chosen round marked); the teacher's own level dotted."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 3.8))
-    opponents = sorted({k.removeprefix("teacher vs ") for h in history for k in h["goal_diff"]})
-    for opponent in opponents:
-        teacher = history[0]["goal_diff"].get(f"teacher vs {opponent}")
-        played = [(int(h["round"]) - 1, h["goal_diff"][opponent]) for h in history[1:]
-                  if opponent in h["goal_diff"]]
-        line, = ax.plot([k for k, _ in played], [v for _, v in played], marker="o",
-                        label=f"vs {opponent}: its DAgger matches")
-        if teacher is not None:
-            ax.axhline(teacher, color=line.get_color(), lw=0.8, ls=":",
-                       label=f"vs {opponent}: the teacher")
-        if selection:
-            rounds = sorted(selection["goal_diff"], key=int)
-            ax.plot([int(k) for k in rounds],
-                    [selection["goal_diff"][k].get(opponent, np.nan) for k in rounds],
-                    ls="--", marker="s", color=line.get_color(),
-                    label=f"vs {opponent}: validation matches")
-    if selection:
-        ax.axvline(selection["round"], color="0.3", lw=0.8, ls="-.",
-                   label=f"chosen: round {selection['round']}")
-    ax.axhline(0.0, color="0.6", lw=0.8)
-    ax.set_xticks(sorted({int(h["round"]) for h in history}))
-    ax.set_xlabel("student after round k (0: behaviour cloning; then DAgger)")
-    ax.set_ylabel("goal difference a match")
-    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
-    ax.set_title("Imitation of scripted_team", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
