@@ -421,6 +421,7 @@ def validation_goal_diff(checkpoint: Path, config: ImitationConfig,
     from tqdm.auto import tqdm
 
     from mavsoccer.agents.policy_agent import PolicyAgent
+    from mavsoccer.baselines.rollout import play_episode
 
     first = SELECTION_SEED_BASE + 10_000 * config.seed
     by_opponent: dict[str, list[float]] = {}
@@ -430,16 +431,8 @@ def validation_goal_diff(checkpoint: Path, config: ImitationConfig,
                                      disable=not progress, leave=False):
         env = _match_env(opponent, side, config.match_seconds, config.env_kwargs)
         try:
-            agent = PolicyAgent(env, checkpoint)
-            observation, info = env.reset(seed=seed)
-            agent.reset(seed)
-            done = False
-            while not done:
-                observation, _, terminated, truncated, info = env.step(
-                    agent.act(observation, info))
-                done = terminated or truncated
-            by_opponent.setdefault(opponent, []).append(
-                float(env.unwrapped.episode_metrics()["goal_diff"]))
+            episode = play_episode(env, PolicyAgent(env, checkpoint), seed)
+            by_opponent.setdefault(opponent, []).append(float(episode.metrics["goal_diff"]))
         finally:
             env.close()
     return {opponent: float(np.mean(v)) for opponent, v in by_opponent.items()}
@@ -469,8 +462,8 @@ def select_round(run_dir: Path, matches: int, progress: bool = False) -> Path:
     if not rounds:
         raise ValueError(f"{run_dir} has no rounds/<k>/ students to choose from")
     started = time.perf_counter()
-    scores = {str(k): validation_goal_diff(run_dir / "rounds" / str(k) / "model.zip", config,
-                                           progress) for k in rounds}
+    scores = {str(k): validation_goal_diff(folder / str(k) / "model.zip", config, progress)
+              for k in rounds}
     best = max(scores, key=lambda k: (float(np.mean(list(scores[k].values()))), int(k)))
     meta = json.loads((run_dir / "meta.json").read_text())
     meta.update({"command": imitation_command(config),
@@ -479,7 +472,7 @@ def select_round(run_dir: Path, matches: int, progress: bool = False) -> Path:
                                "first_seed": SELECTION_SEED_BASE + 10_000 * config.seed,
                                "goal_diff": scores,
                                "wall_time_s": round(time.perf_counter() - started, 1)}})
-    path = copy_checkpoint(run_dir / "rounds" / best / "model.zip", run_dir / "model.zip", meta)
+    path = copy_checkpoint(folder / best / "model.zip", run_dir / "model.zip", meta)
     (run_dir / "meta.json").write_text(json.dumps(meta, indent=2))
     from mavsoccer.agents.imitation_plot import plot_rounds
 

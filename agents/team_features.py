@@ -28,6 +28,7 @@ every team attacks +x).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -114,8 +115,10 @@ class EgocentricFeatures:
         return self.size - sum(stop - start for part, start, stop in self.layout
                                if part in self.dropped)
 
-    def _kept_columns(self, width: int) -> np.ndarray:
-        keep = np.ones(width, dtype=bool)
+    @cached_property
+    def _kept_columns(self) -> np.ndarray:
+        """The row's columns the output keeps (computed once: the transform runs every frame)."""
+        keep = np.ones(max(stop for _, _, stop in self.layout), dtype=bool)
         for part, start, stop in self.layout:
             if part in self.dropped:
                 keep[start:stop] = False
@@ -214,7 +217,7 @@ class EgocentricFeatures:
         slot[pick, np.asarray(slots) % self.n_per_team] = 1.0
         features = np.column_stack([*(columns[name] for name in FEATURE_NAMES), slot])
         if self.dropped:
-            rows = rows[:, self._kept_columns(rows.shape[1])]
+            rows = rows[:, self._kept_columns]
         return np.concatenate([rows, features], axis=1).astype(np.float32)
 
 
