@@ -13,6 +13,14 @@ as above: a correction of the direction that is the same at every speed, as slip
 component by ``1 + scale[i] * r[i]``: a zero base command stays zero, so the hybrid stops where
 its base does.
 
+A gain-scheduling hybrid (``ResidualSpec.acts_on="gains"``) acts on the base controller's gains
+instead of its action: each policy output ``r_i`` multiplies one group of the base's gains by
+``2 ** (scale[i] * r_i)``, and the base computes the command from its own prediction with those
+gains. The policy then sees the env's observation and the base's ``schedule_features()`` (for
+the odometry go-to controller, the target as seen from the predicted pose), not a base action:
+it chooses how the controller closes in, and the controller's laws (the braking profile, the
+speed cap) keep holding. A zero output is the base with its own gains.
+
 and it sees the env's observation with the base action appended, so that it knows what it
 corrects. With a zero policy output the hybrid plays exactly as its base, so training starts
 from the baseline's score (SB3's policies start near zero: their action layer is initialised
@@ -57,6 +65,7 @@ __all__ = [
 
 
 PLANAR_MODES = ("add", "rotate", "stretch")
+ACTS_ON = ("action", "gains")
 
 
 @dataclass(frozen=True)
@@ -68,7 +77,9 @@ class ResidualSpec:
     the largest turn (rad) and relative stretch of the base's (vx, vy) instead, and with
     ``planar="stretch"`` every further one is a largest relative stretch too. ``shaping``
     names a reward term added during training only (``_SHAPING``: a factory, called at every
-    reset, of a function of the unwrapped env and the step's info).
+    reset, of a function of the unwrapped env and the step's info). ``acts_on="gains"``: the
+    residual scales the base's gain groups instead (the module docstring); ``scale`` is then
+    each group's largest multiplier as a power of two, and ``planar`` is unused.
     """
 
     name: str
@@ -79,13 +90,19 @@ class ResidualSpec:
     shaping_weight: float = 0.0
     description: str = ""
     planar: str = "add"
+    acts_on: str = "action"
 
     def __post_init__(self) -> None:
         if self.planar not in PLANAR_MODES:
             raise ValueError(f"{self.name}: planar must be one of {PLANAR_MODES}, "
                              f"got {self.planar!r}")
+        if self.acts_on not in ACTS_ON:
+            raise ValueError(f"{self.name}: acts_on must be one of {ACTS_ON}, "
+                             f"got {self.acts_on!r}")
 
     def built_on(self, algo: str) -> str:
+        if self.acts_on == "gains":
+            return f"{algo} gain schedule on {self.base}"
         return f"{algo} residual on {self.base}"
 
 
@@ -206,12 +223,35 @@ HYBRIDS: dict[str, ResidualSpec] = {
         ResidualSpec("residual_odometry", OMNI_GOTO, "odometry_goto", (0.15, 0.6, 0.5),
                      shaping="goto_settle", shaping_weight=1.0, planar="stretch",
                      description="PPO residual on the odometry-predicted go-to controller"),
+        # The same controller with the policy choosing, every frame, its position gain (x 1/2.8
+        # to 2.8), braking deceleration (x 1/2 to 2) and heading gain and rate limit (x 1/2 to
+        # 2) from the target as seen from the predicted pose: the controller's laws still hold
+        # (the speed never exceeds what the chosen deceleration can stop from), the policy
+        # picks how briskly it closes in. On 30 validation seeds a constant position gain of 6
+        # settles 0.14 s sooner than the controller's 3 but overshoots 1.2 cm on average (up to
+        # 9.7 cm); with a braking deceleration of 1.5 as well, 0.10 s sooner without overshoot.
+        # Shaped by settle time and overshoot, 6x the residual's weight (0.1 a frame outside
+        # the tolerance, 60 a metre of overshoot).
+        ResidualSpec("gains_odometry", OMNI_GOTO, "odometry_goto", (1.5, 1.0, 1.0),
+                     shaping="goto_settle", shaping_weight=6.0, acts_on="gains",
+                     description="PPO gain schedule of the odometry-predicted go-to controller"),
         # The GA planner's way-point follower (Pruter et al. 2007, Sect. 5), corrected by at
         # most 0.6 m/s per body axis (a sidestep) and 0.3 rad/s; contacts cost 1 each in
         # training (NavigateCollisionShaping), the planner already reaches every goal.
         ResidualSpec("residual_ga", OMNI_NAVIGATE, "ga_navigate", (0.2, 0.2, 0.05),
                      shaping="navigate_collisions", shaping_weight=1.0,
                      description="PPO residual on the genetic-algorithm path planner"),
+        # The GA planner's agent with the policy choosing, every frame, its cruise speed (x 1/2
+        # to 2, at most the robot's top speed), the clearance the planner keeps around each
+        # obstacle (x 1/1.4 to 1.4 of 0.30 m) and how far ahead it places the obstacles' second
+        # discs (x 1/2 to 2 of 0.4 s), from the goal and the two nearest obstacles as seen from
+        # the predicted pose. On 100 validation seeds a constant 0.42 m clearance at 1.0 m/s
+        # collides 0.06 times an episode against the planner's 0.39, but takes 5.9 s against
+        # 4.2 s; a schedule can slow down only near an obstacle. Contacts cost 1 each
+        # (NavigateCollisionShaping), as for residual_ga.
+        ResidualSpec("gains_ga", OMNI_NAVIGATE, "ga_navigate", (1.0, 0.5, 1.0),
+                     shaping="navigate_collisions", shaping_weight=1.0, acts_on="gains",
+                     description="PPO gain schedule of the genetic-algorithm path planner"),
     )
 }
 
@@ -248,9 +288,6 @@ class ResidualCore:
         space = env.action_space
         if not isinstance(space, spaces.Box) or len(space.shape) != 1:
             raise ValueError(f"residual hybrids need a flat Box action space, got {space}")
-        if len(spec.scale) != space.shape[0]:
-            raise ValueError(f"{spec.name}: scale has {len(spec.scale)} entries, the env's "
-                             f"action has {space.shape[0]}")
         obs_space = env.observation_space
         if not isinstance(obs_space, spaces.Box) or len(obs_space.shape) != 1:
             raise ValueError(f"residual hybrids need a flat Box observation, got {obs_space}")
@@ -259,19 +296,40 @@ class ResidualCore:
         self.low = space.low.astype(np.float64)
         self.high = space.high.astype(np.float64)
         self.scale = np.asarray(spec.scale, dtype=np.float64)
-        n_obs, n_act = obs_space.shape[0], space.shape[0]
+        self.schedules_gains = spec.acts_on == "gains"
+        if self.schedules_gains:
+            groups = getattr(self.base, "gain_groups", None)
+            if groups is None:
+                raise ValueError(f"{spec.name}: base {spec.base!r} has no gains to schedule")
+            if len(spec.scale) != len(groups):
+                raise ValueError(f"{spec.name}: scale has {len(spec.scale)} entries, the base "
+                                 f"has {len(groups)} gain groups")
+            n_out = len(groups)
+            extra_low = np.full(self.base.n_schedule_features, -2.0)
+            extra_high = -extra_low
+        else:
+            if len(spec.scale) != space.shape[0]:
+                raise ValueError(f"{spec.name}: scale has {len(spec.scale)} entries, the "
+                                 f"env's action has {space.shape[0]}")
+            n_out = space.shape[0]
+            extra_low, extra_high = self.low, self.high
         self.observation_space = spaces.Box(
-            low=np.concatenate([obs_space.low, self.low]).astype(np.float32),
-            high=np.concatenate([obs_space.high, self.high]).astype(np.float32),
-            shape=(n_obs + n_act,), dtype=np.float32)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(n_act,), dtype=np.float32)
-        self._base_action = np.zeros(n_act)
+            low=np.concatenate([obs_space.low, extra_low]).astype(np.float32),
+            high=np.concatenate([obs_space.high, extra_high]).astype(np.float32),
+            shape=(obs_space.shape[0] + extra_low.shape[0],), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(n_out,), dtype=np.float32)
+        self._base_action = np.zeros(space.shape[0])
 
     def reset(self, seed: int | None = None) -> None:
         self.base.reset(seed=seed)
 
     def observe(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
-        """The policy's observation; asks the base agent for this step's action."""
+        """The policy's observation; asks the base agent for this step's action (or, when
+        scheduling gains, for its prediction)."""
+        if self.schedules_gains:
+            self.base.observe(info)
+            return np.concatenate([np.asarray(observation, dtype=np.float32),
+                                   self.base.schedule_features().astype(np.float32)])
         base = np.asarray(self.base.act(observation, info), dtype=np.float64).reshape(-1)
         self._base_action = np.clip(base, self.low, self.high)
         return np.concatenate([np.asarray(observation, dtype=np.float32),
@@ -284,7 +342,10 @@ class ResidualCore:
             raise ValueError(f"{self.spec.name}: residual must be a finite array of shape "
                              f"{self.scale.shape}, got {np.shape(residual)}")
         r = np.clip(r, -1.0, 1.0)
-        if self.spec.planar == "add":
+        if self.schedules_gains:
+            multipliers = np.exp2(self.scale * r)
+            action = np.asarray(self.base.command(multipliers), dtype=np.float64)
+        elif self.spec.planar == "add":
             action = self._base_action + self.scale * r
         else:
             action = self._planar_action(r)

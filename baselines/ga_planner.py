@@ -444,6 +444,10 @@ class GANavigateAgent(NavigateAgentBase):
     what the prediction gets wrong. The planner's generator is seeded by ``reset(seed)``.
     """
 
+    # What a gain schedule scales (``NavigateAgentBase.command``): the cruise speed, the
+    # clearance r_o the planner keeps, and how far ahead the obstacles' second discs sit.
+    gain_groups = (("cruise_speed",), ("clearance_m",), ("lookahead_s",))
+
     def __init__(self, env: Any, config: GAPlannerConfig | None = None,
                  clearance_m: float = 0.30, lookahead_s: float = 0.4, reach_m: float = 0.15,
                  **kwargs: Any) -> None:
@@ -455,6 +459,7 @@ class GANavigateAgent(NavigateAgentBase):
         if lookahead_s < 0 or reach_m < 0:
             raise ValueError("lookahead_s and reach_m must be >= 0")
         self.config = config
+        self.clearance_m = float(config.clearance)
         self.lookahead_s = float(lookahead_s)
         self.reach_m = float(reach_m)
         self.planner = GAPathPlanner(config, np.random.default_rng(0))
@@ -469,7 +474,8 @@ class GANavigateAgent(NavigateAgentBase):
         if self.lookahead_s > 0 and obstacles.shape[0]:
             ahead = obstacles + self.last_obstacle_velocities * self.lookahead_s
             obstacles = np.vstack([obstacles, ahead])
-        path = self.planner.step(position, goal, obstacles)
+        clearance = None if self.clearance_m == self.config.clearance else self.clearance_m
+        path = self.planner.step(position, goal, obstacles, clearance)
         self.path = path
         return follow_path(path, self.reach_m, self.speed_limit)
 

@@ -14,19 +14,33 @@ each prediction, so that the agents differ only in the pose they trust:
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
+from mavsoccer.baselines.kinematics import world_to_body
 from mavsoccer.baselines.naive import GoToController, GoToGains, body_velocity_to_action
 from mavsoccer.baselines.prediction import PoseHistory, PosePredictor, make_pose_predictor
 
-__all__ = ["OdometryGoToAgent", "PredictorGoToAgent"]
+__all__ = ["GAIN_GROUPS", "OdometryGoToAgent", "PredictorGoToAgent"]
+
+# The controller's gains a scheduling hybrid scales, one multiplier per group: how fast the
+# speed command falls with the distance, how hard the braking profile brakes, and how fast and
+# how hard the heading hold turns.
+GAIN_GROUPS: tuple[tuple[str, ...], ...] = (("position_gain",), ("deceleration",),
+                                            ("heading_gain", "max_angular_speed"))
 
 
 class PredictorGoToAgent:
     """``OmniGoTo-v0``: ``GoToController`` on the pose a ``PosePredictor`` predicts. The history
     keeps the last ``n_commands`` commands sent (default: the env's ``history_frames``)."""
+
+    # What a gain-scheduling hybrid needs to know before the first frame.
+    gain_groups = GAIN_GROUPS
+    n_schedule_features = 3
 
     def __init__(self, env: Any, predictor: PosePredictor, gains: GoToGains | None = None,
                  n_commands: int | None = None) -> None:
@@ -38,17 +52,53 @@ class PredictorGoToAgent:
         self.history = PoseHistory(n_commands=n_commands)
         self._scale = np.array([robot.max_speed, robot.max_speed, robot.max_angular_speed])
         self.max_speed, self.max_angular_speed = robot.max_speed, robot.max_angular_speed
+        self._pose: np.ndarray | None = None
+        self._target: np.ndarray | None = None
 
     def reset(self, seed: int | None = None) -> None:
         self.history.reset()
         self.predictor.reset()
+        self._pose = self._target = None
 
     def act(self, observation: Any, info: dict[str, Any]) -> np.ndarray:
+        self.observe(info)
+        return self.command()
+
+    # ``act`` in two halves, so that a gain-scheduling hybrid (``agents/hybrids.py``,
+    # ``ResidualSpec.acts_on="gains"``) can see the prediction before it picks the gains.
+    def observe(self, info: dict[str, Any]) -> None:
+        """Take in this frame's reports and predict the pose the next command acts from."""
         self.history.push_info(info)
-        target = np.asarray(info["target"]["pose"], dtype=float)
-        pose = self.predictor.predict_from(self.history, target)
-        action = body_velocity_to_action(self.controller.body_command(pose, target),
-                                         self.max_speed, self.max_angular_speed)
+        self._target = np.asarray(info["target"]["pose"], dtype=float)
+        self._pose = self.predictor.predict_from(self.history, self._target)
+
+    def schedule_features(self) -> np.ndarray:
+        """The target seen from the predicted pose: (dx, dy) in its body frame / 2 m and the
+        heading error / pi, clipped to [-2, 2] (after ``observe``)."""
+        if self._pose is None:
+            raise RuntimeError("schedule_features needs observe(info) first")
+        dx, dy = world_to_body(self._target[0:2] - self._pose[0:2], float(self._pose[2]))
+        heading = math.remainder(float(self._target[2] - self._pose[2]), 2.0 * math.pi)
+        features = np.array([dx / 2.0, dy / 2.0, heading / math.pi])
+        return np.clip(features, -2.0, 2.0)
+
+    def command(self, gain_multipliers: Sequence[float] | None = None) -> np.ndarray:
+        """The action from the last ``observe``: the controller's command with each group of
+        ``gain_groups`` multiplied by its entry of ``gain_multipliers`` (default: none)."""
+        if self._pose is None:
+            raise RuntimeError("command needs observe(info) first")
+        gains = None
+        if gain_multipliers is not None:
+            if len(gain_multipliers) != len(self.gain_groups):
+                raise ValueError(f"{len(self.gain_groups)} gain multipliers expected (one per "
+                                 f"gain group), got {len(gain_multipliers)}")
+            own = self.controller.gains
+            gains = replace(own, **{name: getattr(own, name) * float(m)
+                                    for group, m in zip(self.gain_groups, gain_multipliers,
+                                                        strict=True)
+                                    for name in group})
+        body = self.controller.body_command(self._pose, self._target, gains)
+        action = body_velocity_to_action(body, self.max_speed, self.max_angular_speed)
         # The body command (SI) the already-limited normalised action stands for.
         self.history.record_command(np.asarray(action, dtype=float) * self._scale)
         return action

@@ -170,8 +170,11 @@ class GoToController:
     def __init__(self, gains: GoToGains | None = None) -> None:
         self.gains = gains or GoToGains()
 
-    def body_command(self, pose: np.ndarray, target: np.ndarray) -> np.ndarray:
-        g = self.gains
+    def body_command(self, pose: np.ndarray, target: np.ndarray,
+                     gains: GoToGains | None = None) -> np.ndarray:
+        """The command towards ``target`` from ``pose``, with ``gains`` for this call only
+        (default: the controller's own)."""
+        g = self.gains if gains is None else gains
         dx, dy = float(target[0] - pose[0]), float(target[1] - pose[1])
         distance = math.hypot(dx, dy)
         speed = min(stopping_speed(distance, g.max_speed, g.deceleration),

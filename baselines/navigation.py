@@ -13,6 +13,7 @@ action. The scripted 5v5 team (``scripted_team.py``) uses the same helpers for i
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -73,6 +74,11 @@ class NavigateAgentBase:
     heading hold on omega.
     """
 
+    # The attributes a gain-scheduling hybrid may scale, one multiplier per group (a subclass
+    # that has gains to schedule names them), and how many schedule features it adds.
+    gain_groups: tuple[tuple[str, ...], ...] = (("cruise_speed",),)
+    n_schedule_features = 6
+
     def __init__(self, env: Any, cruise_speed: float = CRUISE_SPEED,
                  deceleration: float = DECELERATION, predictor: str = "odometry",
                  heading_gain: float = HEADING_GAIN) -> None:
@@ -96,6 +102,7 @@ class NavigateAgentBase:
         self.predictor = make_pose_predictor(predictor, env)
         self.history = PoseHistory()
         self._heading_ref: float | None = None
+        self.last_goal: np.ndarray | None = None
         self.last_pose = np.zeros(3)
         self.last_obstacles = np.zeros((0, 2))
         self.last_obstacle_velocities = np.zeros((0, 2))
@@ -104,6 +111,7 @@ class NavigateAgentBase:
         self.predictor.reset()
         self.history.reset()
         self._heading_ref = None
+        self.last_goal = None
 
     def speed_limit(self, remaining_m: float) -> float:
         """Cruise speed, or the speed from which ``deceleration`` stops in ``remaining_m``."""
@@ -115,6 +123,13 @@ class NavigateAgentBase:
         raise NotImplementedError
 
     def act(self, observation: Any, info: dict[str, Any]) -> np.ndarray:
+        self.observe(info)
+        return self.command()
+
+    # ``act`` in two halves, so that a gain-scheduling hybrid (``agents/hybrids.py``,
+    # ``ResidualSpec.acts_on="gains"``) can see the prediction before it picks the gains.
+    def observe(self, info: dict[str, Any]) -> None:
+        """Take in this frame's reports: predict the own pose, carry the obstacles forward."""
         vision = info["vision"]
         self.history.push(vision["pose"], int(vision["age_frames"]),
                           info["encoders"]["wheel_speeds"], info["commands_in_flight"])
@@ -126,11 +141,46 @@ class NavigateAgentBase:
         self.last_pose, self.last_obstacles = pose, obstacles
         self.last_obstacle_velocities = (np.zeros_like(obstacles) if velocities is None
                                          else np.asarray(velocities, dtype=float)[:, 0:2])
-        goal = np.asarray(info["target"]["goal"], dtype=float)
-        v = np.asarray(self.velocity(pose[0:2], goal, obstacles), dtype=float)
+        self.last_goal = np.asarray(info["target"]["goal"], dtype=float)
         if self._heading_ref is None:
             self._heading_ref = float(pose[2])
-        return self.action(pose[2], v, self._heading_ref)
+
+    def command(self, gain_multipliers: Sequence[float] | None = None) -> np.ndarray:
+        """The action from the last ``observe``; with ``gain_multipliers``, each attribute
+        group of ``gain_groups`` multiplied by its entry for this frame only."""
+        if self.last_goal is None:
+            raise RuntimeError("command needs observe(info) first")
+        own = {}
+        if gain_multipliers is not None:
+            if len(gain_multipliers) != len(self.gain_groups):
+                raise ValueError(f"{len(self.gain_groups)} gain multipliers expected (one per "
+                                 f"gain group), got {len(gain_multipliers)}")
+            for group, m in zip(self.gain_groups, gain_multipliers, strict=True):
+                for name in group:
+                    own[name] = getattr(self, name)
+                    setattr(self, name, own[name] * float(m))
+            self.cruise_speed = min(self.cruise_speed, self.max_speed)
+        try:
+            v = np.asarray(self.velocity(self.last_pose[0:2], self.last_goal,
+                                         self.last_obstacles), dtype=float)
+        finally:
+            for name, value in own.items():
+                setattr(self, name, value)
+        return self.action(self.last_pose[2], v, self._heading_ref)
+
+    def schedule_features(self) -> np.ndarray:
+        """What a gain schedule sees beside the observation: the goal and the two nearest
+        obstacles (carried forward to when the command acts) relative to the predicted
+        position, over 4 m, clipped to [-2, 2] (after ``observe``; zeros for a missing one)."""
+        if self.last_goal is None:
+            raise RuntimeError("schedule_features needs observe(info) first")
+        position = self.last_pose[0:2]
+        rows = [self.last_goal - position]
+        offsets = self.last_obstacles - position
+        nearest = np.argsort(np.hypot(offsets[:, 0], offsets[:, 1]))[:2]
+        rows += [offsets[i] for i in nearest]
+        rows += [np.zeros(2)] * (3 - len(rows))
+        return np.clip(np.concatenate(rows) / 4.0, -2.0, 2.0)
 
     def action(self, heading: float, world_velocity: np.ndarray,
                heading_ref: float) -> np.ndarray:

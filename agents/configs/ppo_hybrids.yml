@@ -75,7 +75,8 @@ mavsoccer/OmniDrive-v0:
 # shared core), seed 0: the training episodes did not shorten (61-62 frames throughout, the
 # policy's std falling from 0.20 to 0.11); on 40 validation seeds settle IQM 1.59 s against
 # odometry_goto's 1.61 (paired IQM -0.03 [-0.09, +0.04]), overshoot 1.3 cm against 0, final
-# error 1.2 cm against 1.0: not better, not in the zoo.
+# error 1.2 cm against 1.0: not better, not in the zoo. What did settle sooner is scheduling the
+# controller's gains instead of correcting its command: gains_odometry, agents/configs/ppo_gains.yml.
 mavsoccer/OmniGoTo-v0:
   n_timesteps: !!float 6e5
   policy: MlpPolicy

@@ -260,3 +260,127 @@ def test_a_stretching_residual_stops_where_its_base_stops_and_scales_what_it_sen
     assert np.hypot(*action[:2]) == pytest.approx((1 + max_stretch) * np.hypot(*base[:2]),
                                                   abs=1e-6)
     assert action[2] == pytest.approx(base[2] * (1 - max_omega_stretch), abs=1e-6)
+
+
+# ---------------------------------------------------------------- gain-scheduling hybrids
+GOTO = "mavsoccer/OmniGoTo-v0"
+
+
+def _goto_trace(env, agent, seed):
+    obs, info = env.reset(seed=seed)
+    agent.reset(seed=seed)
+    actions = []
+    while True:
+        action = agent.act(obs, info)
+        actions.append(np.asarray(action, dtype=np.float64))
+        obs, _, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            return np.array(actions), env.unwrapped.episode_metrics()
+
+
+def test_a_zero_gain_schedule_drives_exactly_as_the_odometry_controller():
+    env = gym.make(GOTO)
+    hybrid = ResidualAgent(env, "gains_odometry", lambda obs: np.zeros(3, np.float32))
+    for seed in (4, 11):
+        scheduled, scheduled_metrics = _goto_trace(env, hybrid, seed)
+        alone, alone_metrics = _goto_trace(env, make_agent("odometry_goto", env), seed)
+        np.testing.assert_array_equal(scheduled, alone)
+        assert scheduled_metrics == alone_metrics
+
+
+def test_a_held_gain_schedule_is_the_controller_with_those_gains():
+    from mavsoccer.baselines.latency import OdometryGoToAgent
+    from mavsoccer.baselines.naive import GoToGains
+
+    env = gym.make(GOTO)
+    spec = HYBRIDS["gains_odometry"]
+    assert spec.acts_on == "gains" and spec.built_on("ppo") == "ppo gain schedule on odometry_goto"
+    # Outputs of 1, -1 and 0.5 multiply the gain groups by 2^scale, 2^-scale, 2^(scale / 2).
+    outputs = np.array([1.0, -1.0, 0.5], np.float32)
+    k, a, h = 2.0 ** (np.asarray(spec.scale) * outputs)
+    own = GoToGains()
+    gains = GoToGains(position_gain=own.position_gain * k, deceleration=own.deceleration * a,
+                      heading_gain=own.heading_gain * h,
+                      max_angular_speed=own.max_angular_speed * h)
+    held = ResidualAgent(env, "gains_odometry", lambda obs: outputs)
+    scheduled, _ = _goto_trace(env, held, seed=6)
+    tuned, _ = _goto_trace(env, OdometryGoToAgent(env, gains), seed=6)
+    np.testing.assert_allclose(scheduled, tuned, rtol=0, atol=1e-6)
+    # The schedule's outputs are clipped to [-1, 1] like a residual's.
+    beyond = ResidualAgent(env, "gains_odometry",
+                           lambda obs: np.array([3.0, -3.0, 0.5], np.float32))
+    np.testing.assert_array_equal(_goto_trace(env, beyond, seed=6)[0], scheduled)
+
+
+def test_the_gain_schedule_sees_the_target_from_the_predicted_pose():
+    env = ResidualWrapper(gym.make(GOTO), "gains_odometry", shaping=False)
+    assert env.action_space.shape == (3,)
+    obs, info = env.reset(seed=2)
+    n = env.unwrapped.observation_space.shape[0]
+    assert obs.shape == (n + 3,) and env.observation_space.contains(obs)
+    base = env.core.base
+    # On the first frame the prediction is the camera pose (nothing sent yet, the robot at rest).
+    pose = np.asarray(info["vision"]["pose"], dtype=float)
+    target = np.asarray(info["target"]["pose"], dtype=float)
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    dx, dy = target[0] - pose[0], target[1] - pose[1]
+    heading = (target[2] - pose[2] + np.pi) % (2 * np.pi) - np.pi
+    np.testing.assert_allclose(obs[n:], [(c * dx + s * dy) / 2, (-s * dx + c * dy) / 2,
+                                         heading / np.pi], atol=1e-5)
+    assert base.schedule_features().shape == (3,)
+
+
+def test_gain_scheduling_needs_a_base_with_gains():
+    spec = ResidualSpec("bad", "mavsoccer/OmniDrive-v0", "naive_drive", (1.0, 1.0, 1.0),
+                        acts_on="gains")
+    from mavsoccer.agents.hybrids import ResidualCore
+
+    with pytest.raises(ValueError, match="no gains to schedule"):
+        ResidualCore(gym.make(spec.env_id), spec)
+    with pytest.raises(ValueError, match="acts_on"):
+        ResidualSpec("bad", GOTO, "odometry_goto", (1.0,), acts_on="policy")
+    with pytest.raises(ValueError, match="gain groups"):
+        ResidualCore(gym.make(GOTO), ResidualSpec("bad", GOTO, "odometry_goto", (1.0,),
+                                                  acts_on="gains"))
+
+
+NAVIGATE = "mavsoccer/OmniNavigate-v0"
+
+
+def _navigate_metrics(env, agent, seed):
+    from mavsoccer.baselines.rollout import play_episode
+
+    return play_episode(env, agent, seed).metrics
+
+
+def test_the_planner_gain_schedule_is_the_planner_when_zero_and_its_tuning_when_held():
+    from mavsoccer.baselines.ga_planner import GANavigateAgent
+
+    env = gym.make(NAVIGATE)
+    spec = HYBRIDS["gains_ga"]
+    zero = ResidualAgent(env, "gains_ga", lambda obs: np.zeros(3, np.float32))
+    assert _navigate_metrics(env, zero, 5) == _navigate_metrics(env, make_agent("ga_navigate",
+                                                                                env), 5)
+    # Outputs -1, 1, 0.5: half the cruise speed, the clearance x 2^0.5, the look-ahead x 2^0.5.
+    outputs = np.array([-1.0, 1.0, 0.5], np.float32)
+    speed, clearance, lookahead = 2.0 ** (np.asarray(spec.scale) * outputs)
+    held = ResidualAgent(env, "gains_ga", lambda obs: outputs)
+    tuned = GANavigateAgent(env, cruise_speed=1.5 * speed, clearance_m=0.30 * clearance,
+                            lookahead_s=0.4 * lookahead)
+    assert _navigate_metrics(env, held, 5) == _navigate_metrics(env, tuned, 5)
+    # The scaled gains hold for one frame: the agent's own are back after every command.
+    base = held.core.base
+    assert (base.cruise_speed, base.clearance_m, base.lookahead_s) == (1.5, 0.30, 0.4)
+
+
+def test_the_planner_gain_schedule_sees_the_goal_and_the_nearest_obstacles():
+    env = ResidualWrapper(gym.make(NAVIGATE), "gains_ga", shaping=False)
+    obs, info = env.reset(seed=3)
+    n = env.unwrapped.observation_space.shape[0]
+    assert obs.shape == (n + 6,) and env.observation_space.contains(obs)
+    base = env.core.base
+    position = base.last_pose[0:2]
+    np.testing.assert_allclose(obs[n:n + 2], (info["target"]["goal"] - position) / 4, atol=1e-5)
+    gaps = np.hypot(*(base.last_obstacles - position).T)
+    nearest = base.last_obstacles[np.argsort(gaps)[:2]]
+    np.testing.assert_allclose(obs[n + 2:], ((nearest - position) / 4).reshape(-1), atol=1e-5)

@@ -1,0 +1,41 @@
+# Gain-scheduling hybrids (agents/hybrids.py, ResidualSpec(acts_on="gains")): the policy picks,
+# every frame, multipliers of a hand-built controller's gains instead of correcting its action.
+# `mavsoccer train OmniGoTo-v0 --algo ppo --hybrid gains_odometry --config agents/configs/ppo_gains.yml`
+
+# gains_odometry: the odometry-predicted go-to controller (Pruter et al. 2007, Sect. 4.1) with
+# its position gain, braking deceleration and heading gain chosen by the policy from the target
+# as seen from the predicted pose; the env's reward plus 6 x GoToSettleShaping (0.1 a frame
+# outside the tolerance, 60 a metre of overshoot). Exploration std e^-1 = 0.37 in the policy's
+# units: about 1.5x in the position gain, 1.3x in the others, frame to frame.
+mavsoccer/OmniGoTo-v0:
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  n_envs: 4
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"
+
+# gains_ga: the GA planner's agent (Pruter et al. 2007, Sect. 5) with its cruise speed, obstacle
+# clearance and look-ahead chosen by the policy from the goal and the two nearest obstacles as
+# seen from the predicted pose; the env's reward plus minus 1 per new contact.
+mavsoccer/OmniNavigate-v0:
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  n_envs: 4
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[64, 64], activation_fn=nn.Tanh, log_std_init=-1.0)"
