@@ -171,17 +171,29 @@ class NavigateCollisionShaping:
 
     The env already charges 0.1 a contact (``collision_penalty``); this makes a contact cost
     about as much as the whole run's progress, so that dodging pays even at the price of a
-    detour. A new instance per episode.
+    detour. With ``near_weight`` it also charges, every frame, ``near_weight x (1 - gap /
+    near_gap_m)`` for each moving robot whose hull is within ``near_gap_m`` of ours (the true
+    gap, a privileged training signal): a dense warning before the rare contact. A new instance
+    per episode.
     """
 
-    def __init__(self, weight: float = 1.0) -> None:
+    def __init__(self, weight: float = 1.0, near_weight: float = 0.0,
+                 near_gap_m: float = 0.2) -> None:
         self.weight = weight
+        self.near_weight, self.near_gap_m = near_weight, near_gap_m
         self._count = 0
 
     def __call__(self, env: Any, info: dict[str, Any]) -> float:
         count = int(env._collisions)
         new, self._count = count - self._count, count
-        return -self.weight * new
+        term = -self.weight * new
+        if self.near_weight and env.n_active > 1:
+            poses = env.game.world.robot_poses
+            offsets = poses[1:env.n_active, 0:2] - poses[0, 0:2]
+            gaps = np.hypot(offsets[:, 0], offsets[:, 1]) - 2.0 * env.config.robot.radius
+            closeness = np.clip(1.0 - gaps / self.near_gap_m, 0.0, 1.0)
+            term -= self.near_weight * float(closeness.sum())
+        return term
 
 
 _SHAPING: dict[str, Callable[[], Callable[[Any, dict[str, Any]], float]]] = {
@@ -189,6 +201,7 @@ _SHAPING: dict[str, Callable[[], Callable[[Any, dict[str, Any]], float]]] = {
     "drive_drift": DriveDriftShaping,
     "goto_settle": GoToSettleShaping,
     "navigate_collisions": NavigateCollisionShaping,
+    "navigate_near": lambda: NavigateCollisionShaping(near_weight=0.1),
 }
 
 MAV = MAV_WAYPOINT
@@ -247,10 +260,12 @@ HYBRIDS: dict[str, ResidualSpec] = {
         # discs (x 1/2 to 2 of 0.4 s), from the goal and the two nearest obstacles as seen from
         # the predicted pose. On 100 validation seeds a constant 0.42 m clearance at 1.0 m/s
         # collides 0.06 times an episode against the planner's 0.39, but takes 5.9 s against
-        # 4.2 s; a schedule can slow down only near an obstacle. Contacts cost 1 each
-        # (NavigateCollisionShaping), as for residual_ga.
+        # 4.2 s; a schedule can slow down only near an obstacle. Contacts cost 5 each and
+        # coming within 0.2 m 0.5 a frame at most (NavigateCollisionShaping, "navigate_near");
+        # on contacts alone (1 or 5 each) two seeds learned to drive faster instead (4.0-4.1 s)
+        # and collided as often as the planner (ppo_gains.yml).
         ResidualSpec("gains_ga", OMNI_NAVIGATE, "ga_navigate", (1.0, 0.5, 1.0),
-                     shaping="navigate_collisions", shaping_weight=1.0, acts_on="gains",
+                     shaping="navigate_near", shaping_weight=5.0, acts_on="gains",
                      description="PPO gain schedule of the genetic-algorithm path planner"),
     )
 }

@@ -24,7 +24,15 @@ mavsoccer/OmniGoTo-v0:
 
 # gains_ga: the GA planner's agent (Pruter et al. 2007, Sect. 5) with its cruise speed, obstacle
 # clearance and look-ahead chosen by the policy from the goal and the two nearest obstacles as
-# seen from the predicted pose; the env's reward plus minus 1 per new contact.
+# seen from the predicted pose; the env's reward plus 5 x NavigateCollisionShaping with a
+# near-miss charge ("navigate_near": 5 a contact, up to 0.5 a frame within 0.2 m).
+# Headroom, 100 validation seeds (3000-3099), ga_navigate 0.39 collisions an episode in 4.21 s:
+# constant clearance 0.36 m and cruise 1.2 m/s 0.12 (paired -0.27 +- 0.18) in 4.91 s; 0.42 m and
+# 1.0 m/s 0.06 (-0.33 +- 0.18) in 5.89 s; cruise 0.8 m/s alone 0.27 in 6.83 s.
+# Tried, 300k steps (15-18 min a seed, two seeds side by side), the same 100 seeds:
+# - contacts cost 1 each (as residual_ga): seeds 0 and 1 collided 0.47 and 0.36 times (paired
+#   +0.08 +- 0.23, -0.03 +- 0.22) in 4.00 and 3.99 s: they learned to drive faster;
+# - contacts cost 5 each: 0.45 and 0.47 (+0.06 +- 0.21, +0.08 +- 0.23) in 4.10 and 4.11 s.
 mavsoccer/OmniNavigate-v0:
   n_timesteps: !!float 3e5
   policy: MlpPolicy

@@ -384,3 +384,22 @@ def test_the_planner_gain_schedule_sees_the_goal_and_the_nearest_obstacles():
     gaps = np.hypot(*(base.last_obstacles - position).T)
     nearest = base.last_obstacles[np.argsort(gaps)[:2]]
     np.testing.assert_allclose(obs[n + 2:], ((nearest - position) / 4).reshape(-1), atol=1e-5)
+
+
+def test_the_near_miss_charge_grows_as_an_obstacle_comes_closer_and_vanishes_beyond_its_gap():
+    from mavsoccer.agents.hybrids import NavigateCollisionShaping
+
+    env = gym.make(NAVIGATE, n_obstacles=1)
+    u = env.unwrapped
+    diameter = 2.0 * u.config.robot.radius
+    charges = []
+    for gap in (0.5, 0.15, 0.05):
+        env.reset(seed=0, options={"start": (0.0, 0.0, 0.0), "goal": (-2.0, 0.0),
+                                   "obstacles": [(diameter + gap, 0.0, 0.0)],
+                                   "obstacle_speeds": [0.0]})
+        shaping = NavigateCollisionShaping(weight=0.0, near_weight=0.1, near_gap_m=0.2)
+        charges.append(-shaping(u, {}))
+    assert charges[0] == 0.0
+    assert 0.0 < charges[1] < charges[2] <= 0.1
+    # Without a near weight only contacts cost.
+    assert NavigateCollisionShaping(weight=1.0)(u, {}) == 0.0
