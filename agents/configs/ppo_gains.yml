@@ -32,7 +32,12 @@ mavsoccer/OmniGoTo-v0:
 # Tried, 300k steps (15-18 min a seed, two seeds side by side), the same 100 seeds:
 # - contacts cost 1 each (as residual_ga): seeds 0 and 1 collided 0.47 and 0.36 times (paired
 #   +0.08 +- 0.23, -0.03 +- 0.22) in 4.00 and 3.99 s: they learned to drive faster;
-# - contacts cost 5 each: 0.45 and 0.47 (+0.06 +- 0.21, +0.08 +- 0.23) in 4.10 and 4.11 s.
+# - contacts cost 5 each: 0.45 and 0.47 (+0.06 +- 0.21, +0.08 +- 0.23) in 4.10 and 4.11 s;
+# - this recipe (contacts 5, the near-miss charge), seeds 0, 1, 2 (12-13 min each): 0.22, 0.50
+#   and 0.38 collisions (paired -0.17 +- 0.17, +0.11 +- 0.27, -0.01 +- 0.20) in 3.99, 4.25 and
+#   4.08 s, success 1.00, 0.99, 1.00. Seed 0 alone looked ahead; the three together are level
+#   with the planner. Not in the zoo. The policies sped up rather than kept away: the
+#   progress reward pays for every frame saved, and contacts stay rare (0.4 an episode).
 mavsoccer/OmniNavigate-v0:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
