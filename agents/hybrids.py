@@ -1,4 +1,4 @@
-"""Hybrid agents: a learned residual on a hand-built agent's action.
+"""Hybrid agents: a learned residual on a hand-built agent's action, or a schedule of its gains.
 
 A residual policy (Johannink et al. 2019, "Residual Reinforcement Learning for Robot Control",
 ICRA; Silver et al. 2018, "Residual Policy Learning") keeps what a hand-built controller already
@@ -13,6 +13,11 @@ as above: a correction of the direction that is the same at every speed, as slip
 component by ``1 + scale[i] * r[i]``: a zero base command stays zero, so the hybrid stops where
 its base does.
 
+and it sees the env's observation with the base action appended, so that it knows what it
+corrects. With a zero policy output the hybrid plays exactly as its base, so training starts
+from the baseline's score (SB3's policies start near zero: their action layer is initialised
+with gain 0.01).
+
 A gain-scheduling hybrid (``ResidualSpec.acts_on="gains"``) acts on the base controller's gains
 instead of its action: each policy output ``r_i`` multiplies one group of the base's gains by
 ``2 ** (scale[i] * r_i)``, and the base computes the command from its own prediction with those
@@ -20,11 +25,6 @@ gains. The policy then sees the env's observation and the base's ``schedule_feat
 the odometry go-to controller, the target as seen from the predicted pose), not a base action:
 it chooses how the controller closes in, and the controller's laws (the braking profile, the
 speed cap) keep holding. A zero output is the base with its own gains.
-
-and it sees the env's observation with the base action appended, so that it knows what it
-corrects. With a zero policy output the hybrid plays exactly as its base, so training starts
-from the baseline's score (SB3's policies start near zero: their action layer is initialised
-with gain 0.01).
 
 One ``ResidualCore`` turns observations and actions in both places that need it: the training
 wrapper (``ResidualWrapper``, a ``gymnasium.Wrapper`` that RL Zoo3 or SB3 can train through)

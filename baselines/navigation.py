@@ -159,7 +159,8 @@ class NavigateAgentBase:
                 for name in group:
                     own[name] = getattr(self, name)
                     setattr(self, name, own[name] * float(m))
-            self.cruise_speed = min(self.cruise_speed, self.max_speed)
+            if "cruise_speed" in own:  # never past the robot's top speed
+                self.cruise_speed = min(self.cruise_speed, self.max_speed)
         try:
             v = np.asarray(self.velocity(self.last_pose[0:2], self.last_goal,
                                          self.last_obstacles), dtype=float)
