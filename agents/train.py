@@ -87,7 +87,10 @@ for _env_id in VECTOR_ENTRY_POINTS:
 
 
 def plot_learning_curve(evaluations: Path, out: Path, title: str) -> Path | None:
-    """Mean ± std of the evaluation return against timesteps, from EvalCallback's npz."""
+    """Mean ± std of the evaluation return against timesteps, from EvalCallback's npz, and
+    beside it the evaluation episodes' length (for a task that ends when it is done, such as
+    OmniGoTo's settling, the length is what improves; a hybrid's return is the env's own,
+    recorded by the Monitor inside its wrapper, without the training shaping)."""
     curve = learning_curve(evaluations)
     if curve is None:
         return None
@@ -97,13 +100,21 @@ def plot_learning_curve(evaluations: Path, out: Path, title: str) -> Path | None
     import matplotlib.pyplot as plt
 
     steps, mean, std = curve
-    fig, ax = plt.subplots(figsize=(6, 3.5), dpi=100)
-    ax.plot(steps, mean, color="tab:blue")
-    ax.fill_between(steps, mean - std, mean + std, color="tab:blue", alpha=0.25)
-    ax.set_xlabel("timesteps")
-    ax.set_ylabel("evaluation return")
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
+    lengths = np.load(evaluations).get("ep_lengths")
+    panels = 2 if lengths is not None and len(lengths) == len(steps) else 1
+    fig, axes = plt.subplots(1, panels, figsize=(6 * panels, 3.5), dpi=100, squeeze=False)
+    series = [(mean, std, "evaluation return", "tab:blue")]
+    if panels == 2:
+        lengths = np.asarray(lengths, dtype=float)
+        series.append((lengths.mean(axis=1), lengths.std(axis=1), "evaluation episode length",
+                       "tab:orange"))
+    for ax, (centre, spread, label, colour) in zip(axes[0], series, strict=True):
+        ax.plot(steps, centre, color=colour)
+        ax.fill_between(steps, centre - spread, centre + spread, color=colour, alpha=0.25)
+        ax.set_xlabel("timesteps")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(out)
     plt.close(fig)

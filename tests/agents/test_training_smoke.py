@@ -158,3 +158,22 @@ def test_rl_zoo3_trains_the_shipped_config_as_it_is(tmp_path):
 
     model = PPO.load(run / "mavsoccer-OmniGoTo-v0.zip", device="cpu")
     assert model.num_timesteps == 4096 and model.n_envs == 8
+
+
+def test_the_learning_curve_plots_the_return_and_the_episode_length_beside_it(tmp_path):
+    import matplotlib.image as mpimg
+
+    from mavsoccer.agents.train import plot_learning_curve
+
+    steps = np.array([1000, 2000, 3000])
+    results = np.array([[1.0, 1.2], [1.5, 1.7], [2.0, 2.1]])
+    lengths = np.array([[60, 62], [55, 57], [50, 52]])
+    both = tmp_path / "both.npz"
+    np.savez(both, timesteps=steps, results=results, ep_lengths=lengths)
+    alone = tmp_path / "alone.npz"
+    np.savez(alone, timesteps=steps, results=results)
+    wide = mpimg.imread(plot_learning_curve(both, tmp_path / "both.png", "run"))
+    narrow = mpimg.imread(plot_learning_curve(alone, tmp_path / "alone.png", "run"))
+    # Two panels side by side with the lengths, one without: twice as wide, as tall.
+    assert wide.shape[0] == narrow.shape[0] and wide.shape[1] == 2 * narrow.shape[1]
+    assert plot_learning_curve(tmp_path / "missing.npz", tmp_path / "x.png", "run") is None
