@@ -130,8 +130,8 @@ def _experiment(config: TrainConfig, seed: int, run_dir: Path, config_path: Path
     if config.hybrid:
         from mavsoccer.agents.hybrids import hybrid_wrapper
 
-        # The validation env pays the same shaping: it is the hybrid's training objective, and
-        # the shaping pays for what the leaderboard scores (see hybrids.py).
+        # The validation env is wrapped the same way; its Monitor sits inside the wrapper, so
+        # the evaluation return it reports is the env's own, without the training shaping.
         wrapper = hybrid_wrapper(config.hybrid)
 
     class ProtocolExperiment(ExperimentManager):
