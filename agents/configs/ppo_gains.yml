@@ -38,6 +38,8 @@ mavsoccer/OmniGoTo-v0:
 #   4.08 s, success 1.00, 0.99, 1.00. Seed 0 alone looked ahead; the three together are level
 #   with the planner. Not in the zoo. The policies sped up rather than kept away: the
 #   progress reward pays for every frame saved, and contacts stay rare (0.4 an episode).
+# - the near-miss charge 3x stronger (near_weight 0.3, up to 1.5 a frame), seeds 0 and 1: 0.56
+#   and 0.30 collisions (+0.17 +- 0.27, -0.09 +- 0.20) in 4.18 and 4.29 s. No better.
 mavsoccer/OmniNavigate-v0:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
