@@ -44,6 +44,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from mavsoccer.agents.imitation_plot import plot_rounds
 from mavsoccer.envs import OMNI_SOCCER_5V5
 
 __all__ = ["ImitationConfig", "TeamDataset", "collect_match", "imitation_command",
@@ -404,8 +405,6 @@ def train_imitation(config: ImitationConfig, run_dir: Path,
         student = _Student(model, mean, std, features)
         refit(k, play(config.dagger_matches, student, f"DAgger round {k}"))
 
-    from mavsoccer.agents.imitation_plot import plot_rounds
-
     path = save(run_dir)
     plot_rounds(history, run_dir / "learning_curve.png")
     if config.select_matches:
@@ -474,8 +473,6 @@ def select_round(run_dir: Path, matches: int, progress: bool = False) -> Path:
                                "wall_time_s": round(time.perf_counter() - started, 1)}})
     path = copy_checkpoint(folder / best / "model.zip", run_dir / "model.zip", meta)
     (run_dir / "meta.json").write_text(json.dumps(meta, indent=2))
-    from mavsoccer.agents.imitation_plot import plot_rounds
-
     plot_rounds(meta["rounds"], run_dir / "learning_curve.png", meta["selection"])
     if progress:
         print(json.dumps({"selection": meta["selection"]}))

@@ -100,7 +100,8 @@ def plot_learning_curve(evaluations: Path, out: Path, title: str) -> Path | None
     import matplotlib.pyplot as plt
 
     steps, mean, std = curve
-    lengths = np.load(evaluations).get("ep_lengths")
+    with np.load(evaluations) as data:
+        lengths = data["ep_lengths"] if "ep_lengths" in data.files else None
     panels = 2 if lengths is not None and len(lengths) == len(steps) else 1
     fig, axes = plt.subplots(1, panels, figsize=(6 * panels, 3.5), dpi=100, squeeze=False)
     series = [(mean, std, "evaluation return", "tab:blue")]

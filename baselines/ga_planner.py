@@ -474,8 +474,7 @@ class GANavigateAgent(NavigateAgentBase):
         if self.lookahead_s > 0 and obstacles.shape[0]:
             ahead = obstacles + self.last_obstacle_velocities * self.lookahead_s
             obstacles = np.vstack([obstacles, ahead])
-        clearance = None if self.clearance_m == self.config.clearance else self.clearance_m
-        path = self.planner.step(position, goal, obstacles, clearance)
+        path = self.planner.step(position, goal, obstacles, self.clearance_m)
         self.path = path
         return follow_path(path, self.reach_m, self.speed_limit)
 

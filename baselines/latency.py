@@ -23,6 +23,7 @@ import numpy as np
 
 from mavsoccer.baselines.kinematics import world_to_body
 from mavsoccer.baselines.naive import GoToController, GoToGains, body_velocity_to_action
+from mavsoccer.baselines.navigation import scaled_gains
 from mavsoccer.baselines.prediction import PoseHistory, PosePredictor, make_pose_predictor
 
 __all__ = ["GAIN_GROUPS", "OdometryGoToAgent", "PredictorGoToAgent"]
@@ -87,16 +88,9 @@ class PredictorGoToAgent:
         ``gain_groups`` multiplied by its entry of ``gain_multipliers`` (default: none)."""
         if self._pose is None:
             raise RuntimeError("command needs observe(info) first")
-        gains = None
-        if gain_multipliers is not None:
-            if len(gain_multipliers) != len(self.gain_groups):
-                raise ValueError(f"{len(self.gain_groups)} gain multipliers expected (one per "
-                                 f"gain group), got {len(gain_multipliers)}")
-            own = self.controller.gains
-            gains = replace(own, **{name: getattr(own, name) * float(m)
-                                    for group, m in zip(self.gain_groups, gain_multipliers,
-                                                        strict=True)
-                                    for name in group})
+        own = self.controller.gains
+        gains = (None if gain_multipliers is None
+                 else replace(own, **scaled_gains(own, self.gain_groups, gain_multipliers)))
         body = self.controller.body_command(self._pose, self._target, gains)
         action = body_velocity_to_action(body, self.max_speed, self.max_angular_speed)
         # The body command (SI) the already-limited normalised action stands for.

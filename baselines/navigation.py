@@ -26,6 +26,7 @@ __all__ = [
     "NavigateAgentBase",
     "extrapolate_obstacles",
     "heading_rate",
+    "scaled_gains",
     "stopping_speed",
 ]
 
@@ -46,6 +47,17 @@ def heading_rate(heading_ref: float, heading: float, gain: float, limit: float) 
     """The heading hold: omega = gain x (heading_ref - heading, wrapped), clipped to +-limit."""
     error = math.remainder(heading_ref - heading, 2.0 * math.pi)
     return min(max(gain * error, -limit), limit)
+
+
+def scaled_gains(source: Any, groups: Sequence[Sequence[str]],
+                 multipliers: Sequence[float]) -> dict[str, float]:
+    """Each attribute of ``source`` named in ``groups`` times its group's entry of
+    ``multipliers`` (a gain schedule's one frame: ``agents/hybrids.py``, ``acts_on="gains"``)."""
+    if len(multipliers) != len(groups):
+        raise ValueError(f"{len(groups)} gain multipliers expected (one per gain group), "
+                         f"got {len(multipliers)}")
+    return {name: getattr(source, name) * float(m)
+            for group, m in zip(groups, multipliers, strict=True) for name in group}
 
 
 def extrapolate_obstacles(positions: np.ndarray, velocities: np.ndarray | None,
@@ -150,17 +162,13 @@ class NavigateAgentBase:
         group of ``gain_groups`` multiplied by its entry for this frame only."""
         if self.last_goal is None:
             raise RuntimeError("command needs observe(info) first")
-        own = {}
-        if gain_multipliers is not None:
-            if len(gain_multipliers) != len(self.gain_groups):
-                raise ValueError(f"{len(self.gain_groups)} gain multipliers expected (one per "
-                                 f"gain group), got {len(gain_multipliers)}")
-            for group, m in zip(self.gain_groups, gain_multipliers, strict=True):
-                for name in group:
-                    own[name] = getattr(self, name)
-                    setattr(self, name, own[name] * float(m))
-            if "cruise_speed" in own:  # never past the robot's top speed
-                self.cruise_speed = min(self.cruise_speed, self.max_speed)
+        scaled = ({} if gain_multipliers is None
+                  else scaled_gains(self, self.gain_groups, gain_multipliers))
+        if "cruise_speed" in scaled:  # never past the robot's top speed
+            scaled["cruise_speed"] = min(scaled["cruise_speed"], self.max_speed)
+        own = {name: getattr(self, name) for name in scaled}
+        for name, value in scaled.items():
+            setattr(self, name, value)
         try:
             v = np.asarray(self.velocity(self.last_pose[0:2], self.last_goal,
                                          self.last_obstacles), dtype=float)
