@@ -26,6 +26,15 @@ the odometry go-to controller, the target as seen from the predicted pose), not 
 it chooses how the controller closes in, and the controller's laws (the braking profile, the
 speed cap) keep holding. A zero output is the base with its own gains.
 
+A run residual (``ResidualSpec.decides="run"``) is chosen once, from the episode's first
+observation, and held for the whole episode: for OmniDrive, whose commanded direction and speed
+are fixed for the run and whose Kohonen map drives open loop, the correction the map misses is a
+fixed function of the run's task, so the decision is a contextual bandit (one observation, one
+action, the episode's return) rather than a per-frame control problem. Gains can be chosen per
+run too: the base controller's tuning for this run's scene. Training then sees one step per
+episode (``ResidualWrapper`` plays the whole run inside its ``step``), and the return it
+learns from is undiscounted over the run.
+
 One ``ResidualCore`` turns observations and actions in both places that need it: the training
 wrapper (``ResidualWrapper``, a ``gymnasium.Wrapper`` that RL Zoo3 or SB3 can train through)
 and the leaderboard player (``ResidualAgent``), so the two cannot drift apart. The base agent
@@ -66,6 +75,7 @@ __all__ = [
 
 PLANAR_MODES = ("add", "rotate", "stretch")
 ACTS_ON = ("action", "gains")
+DECIDES = ("frame", "run")
 
 
 @dataclass(frozen=True)
@@ -80,6 +90,8 @@ class ResidualSpec:
     reset, of a function of the unwrapped env and the step's info). ``acts_on="gains"``: the
     residual scales the base's gain groups instead (the module docstring); ``scale`` is then
     each group's largest multiplier as a power of two, and ``planar`` is unused.
+    ``decides="run"``: the residual (or the gain multipliers) is chosen on the episode's first
+    observation and held to its end (the module docstring).
     """
 
     name: str
@@ -91,6 +103,7 @@ class ResidualSpec:
     description: str = ""
     planar: str = "add"
     acts_on: str = "action"
+    decides: str = "frame"
 
     def __post_init__(self) -> None:
         if self.planar not in PLANAR_MODES:
@@ -99,10 +112,19 @@ class ResidualSpec:
         if self.acts_on not in ACTS_ON:
             raise ValueError(f"{self.name}: acts_on must be one of {ACTS_ON}, "
                              f"got {self.acts_on!r}")
+        if self.decides not in DECIDES:
+            raise ValueError(f"{self.name}: decides must be one of {DECIDES}, "
+                             f"got {self.decides!r}")
+
+    @property
+    def per_run(self) -> bool:
+        return self.decides == "run"
 
     def built_on(self, algo: str) -> str:
         if self.acts_on == "gains":
-            return f"{algo} gain schedule on {self.base}"
+            return f"{algo} {'gains per run' if self.per_run else 'gain schedule'} on {self.base}"
+        if self.per_run:
+            return f"{algo} residual per run on {self.base}"
         return f"{algo} residual on {self.base}"
 
 
@@ -226,6 +248,17 @@ HYBRIDS: dict[str, ResidualSpec] = {
         ResidualSpec("residual_som", OMNI_DRIVE, "som", (0.02, 0.02, 0.02),
                      shaping="drive_drift", shaping_weight=10.0,
                      description="PPO residual on the Kohonen map's slip-compensated command"),
+        # The same correction of the map's (vx, vy), at most 0.09 m/s per axis, chosen once
+        # per run from the run's first observation (its commanded direction and speed) and
+        # held: the map drives open loop, so the drift it leaves is a fixed function of the
+        # run's task, and the policy learns that function (a contextual bandit) instead of a
+        # per-frame correction whose exploration noise the robot's inertia averages away. On
+        # 12 validation runs the best constant (vx, vy) correction, found by a simplex search
+        # on each run's drift, cuts the map's 0.59 deg to 0.07 deg: the room there is. The turn
+        # is left to the map (zero scale). Trained with SAC (sac_hybrids.yml).
+        ResidualSpec("run_residual_som", OMNI_DRIVE, "som", (0.03, 0.03, 0.0),
+                     shaping="drive_drift", shaping_weight=10.0, decides="run",
+                     description="SAC residual on the Kohonen map's command, chosen per run"),
         # The odometry-predicted go-to controller (Pruter et al. 2007, Sect. 4.1), its velocity
         # command turned by at most 0.15 rad and stretched by 0.4-1.6x, its omega by 0.5-1.5x
         # (planar "stretch"): room to drive faster than the controller's 1.5 m/s cap and to
@@ -267,6 +300,14 @@ HYBRIDS: dict[str, ResidualSpec] = {
         ResidualSpec("gains_ga", OMNI_NAVIGATE, "ga_navigate", (1.0, 0.5, 1.0),
                      shaping="navigate_near", shaping_weight=5.0, acts_on="gains",
                      description="PPO gain schedule of the genetic-algorithm path planner"),
+        # The same three gains chosen once per run, from the run's first observation (the
+        # goal and where the obstacles start) and held: the return a run residual learns from
+        # is undiscounted, so it is paid for reaching the goal and charged 5 a contact, and it
+        # is not paid for hurrying, which the per-frame schedules above learned instead.
+        ResidualSpec("run_gains_ga", OMNI_NAVIGATE, "ga_navigate", (1.0, 0.5, 1.0),
+                     shaping="navigate_collisions", shaping_weight=5.0, acts_on="gains",
+                     decides="run",
+                     description="SAC choice of the genetic-algorithm planner's gains per run"),
     )
 }
 
@@ -406,12 +447,32 @@ class ResidualWrapper(gym.Wrapper):
         return self.core.observe(obs, info), info
 
     def step(self, action: np.ndarray):
+        if self.spec_.per_run:
+            return self._play_run(action)
         obs, reward, terminated, truncated, info = self.env.step(self.core.action(action))
+        return self.core.observe(obs, info), self._shaped(reward, info), terminated, truncated, info
+
+    def _shaped(self, reward: float, info: dict[str, Any]) -> float:
         if self._shaping is not None:
             term = self.spec_.shaping_weight * self._shaping(self.env.unwrapped, info)
             if math.isfinite(term):
-                reward = float(reward) + term
-        return self.core.observe(obs, info), reward, terminated, truncated, info
+                return float(reward) + term
+        return reward
+
+    def _play_run(self, action: np.ndarray):
+        """A run residual's one step: ``action`` held over the env's whole episode; the reward
+        is the episode's (shaped) return, the info its last step's."""
+        total = 0.0
+        while True:
+            obs, reward, terminated, truncated, info = self.env.step(self.core.action(action))
+            total += float(self._shaped(reward, info))
+            if terminated or truncated:
+                break
+            self.core.observe(obs, info)
+        # Every consequence of the decision is in ``total``: the one-step episode terminates
+        # even where the env's own episode was cut by its time limit, so that nothing is
+        # bootstrapped past it.
+        return self.core.observe(obs, info), total, True, False, info
 
 
 class ResidualAgent:
@@ -424,10 +485,17 @@ class ResidualAgent:
             raise ValueError(f"unknown hybrid {name!r}; known: {', '.join(sorted(HYBRIDS))}")
         self.core = ResidualCore(env, HYBRIDS[name], base_agent)
         self._policy_act = policy_act
+        self._held: np.ndarray | None = None
 
     def reset(self, seed: int | None = None) -> None:
         self.core.reset(seed=seed)
+        self._held = None
 
     def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
-        residual = self._policy_act(self.core.observe(observation, info))
+        policy_observation = self.core.observe(observation, info)
+        if self._held is not None:
+            return self.core.action(self._held)
+        residual = self._policy_act(policy_observation)
+        if self.core.spec.per_run:
+            self._held = np.array(residual, dtype=np.float64)
         return self.core.action(residual)

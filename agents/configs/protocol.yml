@@ -40,6 +40,8 @@ ppo:
 sac:
   mavsoccer/MAVWaypoint-v0: {eval_freq: 20000, eval_episodes: 4}
   mavsoccer/OmniDrive-v0: {eval_freq: 10000, eval_episodes: 10}
+  # A run hybrid (agents/hybrids.py, decides: run) counts one step per episode.
+  mavsoccer/OmniNavigate-v0: {eval_freq: 1000, eval_episodes: 10}
 td3:
   mavsoccer/MAVWaypoint-v0: {eval_freq: 20000, eval_episodes: 4}
 recurrent_ppo:

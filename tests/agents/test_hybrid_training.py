@@ -109,3 +109,42 @@ def test_baselines_are_hand_built_and_a_bad_kind_is_refused():
     shipped = {name: e.provenance.label for name, e in zoo.zoo_entries().items()}
     assert shipped["ppo-team-OmniSoccer5v5"] == "learned (ppo self-play)"
     assert shipped["sac-MAVWaypoint"] == "learned (sac)"
+
+
+def test_a_run_residual_trains_with_sac_one_step_per_run_and_plays_its_first_choice(tmp_path):
+    drive = "mavsoccer/OmniDrive-v0"
+    conf = tmp_path / "sac.yml"
+    conf.write_text(yaml.safe_dump({drive: {
+        "n_timesteps": 24, "policy": "MlpPolicy", "learning_starts": 8, "batch_size": 8,
+        "buffer_size": 64, "gamma": 0.0, "policy_kwargs": "dict(net_arch=[8])"}}))
+    protocol = tmp_path / "protocol.yml"
+    protocol.write_text(yaml.safe_dump({"sac": {drive: {"eval_freq": 12, "eval_episodes": 1}}}))
+    code = main(["train", drive, "--algo", "sac", "--hybrid", "run_residual_som", "--config",
+                 str(conf), "--protocol", str(protocol), "--runs-dir", str(tmp_path / "runs"),
+                 "--no-progress"])
+    assert code == 0
+    run = tmp_path / "runs" / "OmniDrive-v0" / "sac-run_residual_som" / "0"
+    meta = json.loads((run / "meta.json").read_text())
+    assert meta["hybrid"] == "run_residual_som" and meta["timesteps"] == 24
+    # One training step per run: the monitor (inside the wrapper) saw 24 whole runs of 90 frames.
+    lengths = [int(line.split(",")[1]) for line in (run / "0.monitor.csv").read_text()
+               .splitlines()[2:]]
+    assert lengths == [90] * 24
+
+    checkpoint = load_checkpoint(run / "model.zip")
+    env = gym.make(drive)
+    agent = HybridPolicyAgent(env, checkpoint)
+    wrapped = ResidualWrapper(gym.make(drive), "run_residual_som", shaping=False)
+    wrapped.core.base = agent.residual.core.base  # the same calibrated map
+    obs, info = env.reset(seed=7)
+    agent.reset(seed=7)
+    wobs, _ = wrapped.reset(seed=7)
+    residual, _ = checkpoint.policy.predict(wobs[None, :], deterministic=True)
+    assert np.abs(residual[0, :2]).max() > 1e-3  # a correction to see held
+    scale = np.asarray(HYBRIDS["run_residual_som"].scale)
+    for _ in range(30):
+        action = agent.act(obs, info)
+        base = np.asarray(agent.residual.core._base_action)
+        np.testing.assert_allclose(action, np.clip(base + scale * np.clip(residual[0], -1, 1),
+                                                   -1, 1), rtol=0, atol=1e-6)
+        obs, _, _, _, info = env.step(action)

@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 
 import mavsoccer.envs  # noqa: F401
-from mavsoccer.agents.hybrids import HYBRIDS, ResidualAgent, ResidualSpec, ResidualWrapper
+from mavsoccer.agents.hybrids import (
+    HYBRIDS,
+    DriveDriftShaping,
+    ResidualAgent,
+    ResidualSpec,
+    ResidualWrapper,
+)
 from mavsoccer.baselines import make_agent
 from mavsoccer.envs.mav.mission import segment_distance
 
@@ -403,3 +409,104 @@ def test_the_near_miss_charge_grows_as_an_obstacle_comes_closer_and_vanishes_bey
     assert 0.0 < charges[1] < charges[2] <= 0.1
     # Without a near weight only contacts cost.
     assert NavigateCollisionShaping(weight=1.0)(u, {}) == 0.0
+
+
+def _cheap_run_wrapper(**kwargs):
+    wrapper = ResidualWrapper(gym.make(DRIVE), "run_residual_som", **kwargs)
+    wrapper.core.base = make_agent("som", wrapper.unwrapped, **CHEAP_BASE["residual_som"])
+    return wrapper
+
+
+DRIVE = "mavsoccer/OmniDrive-v0"
+
+
+def test_a_run_residual_is_one_decision_held_for_the_whole_run():
+    """Training sees one step per episode: the held correction over the env's whole run, its
+    return (shaping included) as the reward, and a terminated one-step episode."""
+    from mavsoccer.baselines.rollout import play_episode
+
+    spec = HYBRIDS["run_residual_som"]
+    wrapper = _cheap_run_wrapper()
+    options = {"direction": 2.0, "speed": 0.8}
+    residual = np.array([0.7, -0.4, 0.9], np.float32)
+    wrapper.reset(seed=9, options=options)
+    _, reward, terminated, truncated, info = wrapper.step(residual)
+    assert terminated and not truncated
+    wrapped_metrics = wrapper.unwrapped.episode_metrics()
+    assert info["episode_metrics"] == wrapped_metrics
+
+    # The same run frame by frame: the base's action plus the held correction on every frame.
+    env = gym.make(DRIVE)
+    base = make_agent("som", env.unwrapped, **CHEAP_BASE["residual_som"])
+    player = ResidualAgent(env, "run_residual_som", lambda obs: residual, base_agent=base)
+    shaping = DriveDriftShaping()
+    returns = []
+
+    def record(t, obs, info_):
+        if t:
+            returns.append(shaping(env.unwrapped, info_))
+
+    episode = play_episode(env, player, seed=9, options=options, on_step=record)
+    returns.append(shaping(env.unwrapped, episode.final_info))
+    assert episode.metrics == wrapped_metrics
+    assert episode.length == env.unwrapped.max_steps
+    expected = episode.episode_return + spec.shaping_weight * sum(returns)
+    assert reward == pytest.approx(expected, rel=1e-9)
+
+
+def test_a_run_residual_asks_its_policy_once_per_episode_and_corrects_only_the_velocity():
+    env = gym.make(DRIVE)
+    base = make_agent("som", env.unwrapped, **CHEAP_BASE["residual_som"])
+    asked = []
+
+    def policy(obs):
+        asked.append(obs)
+        return np.array([1.0, -1.0, 1.0], np.float32) * len(asked)  # a second ask would differ
+
+    player = ResidualAgent(env, "run_residual_som", policy, base_agent=base)
+    alone = make_agent("som", env.unwrapped, **CHEAP_BASE["residual_som"])  # the same map
+    scale = np.asarray(HYBRIDS["run_residual_som"].scale)
+    for seed in (3, 4):
+        obs, info = env.reset(seed=seed)
+        player.reset(seed=seed)
+        alone.reset(seed=seed)
+        asked.clear()
+        for _ in range(20):
+            base_action = np.asarray(alone.act(obs, info), dtype=np.float64)
+            action = player.act(obs, info)
+            np.testing.assert_allclose(action, np.clip(base_action + scale * [1, -1, 1], -1, 1),
+                                       atol=1e-6)
+            obs, _, _, _, info = env.step(action)
+        assert len(asked) == 1
+    assert scale[2] == 0.0  # the turn is left to the map
+
+
+def test_an_unknown_decision_rate_is_refused_and_a_run_hybrid_says_what_it_is():
+    with pytest.raises(ValueError, match="decides"):
+        ResidualSpec("bad", DRIVE, "som", (0.1, 0.1, 0.1), decides="episode")
+    assert HYBRIDS["run_residual_som"].built_on("sac") == "sac residual per run on som"
+    gains = ResidualSpec("g", GOTO, "odometry_goto", (1.0, 1.0, 1.0), acts_on="gains",
+                         decides="run")
+    assert gains.built_on("sac") == "sac gains per run on odometry_goto"
+
+
+def test_planner_gains_per_run_are_the_planner_tuned_for_the_whole_run():
+    from mavsoccer.baselines.ga_planner import GANavigateAgent
+
+    env = gym.make(NAVIGATE)
+    spec = HYBRIDS["run_gains_ga"]
+    outputs = np.array([-0.5, 1.0, 0.25], np.float32)
+    asked = []
+
+    def policy(obs):
+        asked.append(obs)
+        return outputs if len(asked) == 1 else -outputs  # a second ask would change the run
+
+    speed, clearance, lookahead = 2.0 ** (np.asarray(spec.scale) * outputs)
+    held = ResidualAgent(env, "run_gains_ga", policy)
+    tuned = GANavigateAgent(env, cruise_speed=1.5 * speed, clearance_m=0.30 * clearance,
+                            lookahead_s=0.4 * lookahead)
+    metrics = _navigate_metrics(env, held, 6)
+    assert metrics == _navigate_metrics(env, tuned, 6)
+    assert metrics != _navigate_metrics(env, make_agent("ga_navigate", env), 6)
+    assert len(asked) == 1

@@ -1,0 +1,44 @@
+# SAC hyper-parameters for the hybrids that SAC trains (agents/hybrids.py), RL Baselines3 Zoo's
+# format (env id -> entry). Train with
+#   mavsoccer train OmniDrive-v0 --algo sac --hybrid run_residual_som \
+#       --config agents/configs/sac_hybrids.yml
+# The validation budget is the env's sac entry in protocol.yml.
+
+# run_residual_som: a correction of the Kohonen map's (vx, vy), at most 0.09 m/s per axis, chosen
+# once per run from the run's first observation and held (a contextual bandit: one step an
+# episode, its return the env's reward plus 10 x the scored drift angle, DriveDriftShaping).
+# gamma is 0 because every episode is one step (nothing is ever bootstrapped; the wrapper
+# terminates each run). SAC's critic fits the return of (observation, correction) from its
+# replay buffer, which reuses every 3 s run many times; PPO with the same one-step episodes
+# (8 envs, 64-step rollouts, lr 1e-3) got worse than the map over 10k runs on 50 validation
+# seeds (mean drift 0.75 deg against 0.61), while SAC was ahead after 6k (0.42 deg).
+mavsoccer/OmniDrive-v0:
+  n_timesteps: !!float 3e4
+  policy: MlpPolicy
+  normalize: false
+  learning_rate: !!float 1e-3
+  buffer_size: 30000
+  learning_starts: 500
+  batch_size: 256
+  gamma: 0.0
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 1
+  policy_kwargs: "dict(net_arch=[64, 64])"
+
+# run_gains_ga: the GA planner's cruise speed (x 1/2 to 2), clearance (x 1/1.4 to 1.4) and
+# look-ahead (x 1/2 to 2), chosen once per run from its first observation and held; one step an
+# episode, its return the env's (progress, the success bonus, 0.1 a contact) minus 5 a contact.
+mavsoccer/OmniNavigate-v0:
+  n_timesteps: !!float 4e3
+  policy: MlpPolicy
+  normalize: false
+  learning_rate: !!float 1e-3
+  buffer_size: 4000
+  learning_starts: 200
+  batch_size: 128
+  gamma: 0.0
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 2
+  policy_kwargs: "dict(net_arch=[64, 64])"
