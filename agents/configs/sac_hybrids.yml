@@ -34,6 +34,12 @@ mavsoccer/OmniDrive-v0:
 # run_gains_ga: the GA planner's cruise speed (x 1/2 to 2), clearance (x 1/1.4 to 1.4) and
 # look-ahead (x 1/2 to 2), chosen once per run from its first observation and held; one step an
 # episode, its return the env's (progress, the success bonus, 0.1 a contact) minus 5 a contact.
+# Undiscounted, that return does not pay for hurrying. 4k runs (18-23 min a seed, two runs
+# sharing the two cores), on 100 validation seeds (3000-3099) against ga_navigate's 0.39
+# collisions in 4.21 s: seeds 0, 1, 2 collide 0.21, 0.10, 0.24 times (paired -0.18 +- 0.20,
+# -0.29 +- 0.17, -0.15 +- 0.18), reach every goal, and take 6.19, 5.44, 5.72 s. Seed 0 at 1.5k
+# runs: 0.12 collisions in 6.35 s. The planner held at 0.42 m clearance and 1.0 m/s collides
+# 0.06 times in 5.89 s on the same seeds. Shipped as sac-run_gains_ga-OmniNavigate.
 mavsoccer/OmniNavigate-v0:
   n_timesteps: !!float 4e3
   policy: MlpPolicy
