@@ -148,3 +148,27 @@ def test_a_run_residual_trains_with_sac_one_step_per_run_and_plays_its_first_cho
         np.testing.assert_allclose(action, np.clip(base + scale * np.clip(residual[0], -1, 1),
                                                    -1, 1), rtol=0, atol=1e-6)
         obs, _, _, _, info = env.step(action)
+
+
+def test_a_stopped_sac_run_residual_resumes_with_its_replay_buffer_and_step_count(tmp_path):
+    import pickle
+
+    drive = "mavsoccer/OmniDrive-v0"
+    conf = tmp_path / "sac.yml"
+    conf.write_text(yaml.safe_dump({drive: {
+        "n_timesteps": 40, "policy": "MlpPolicy", "learning_starts": 8, "batch_size": 8,
+        "buffer_size": 64, "gamma": 0.0, "policy_kwargs": "dict(net_arch=[8])"}}))
+    protocol = tmp_path / "protocol.yml"
+    protocol.write_text(yaml.safe_dump({"sac": {drive: {"eval_freq": 20, "eval_episodes": 1}}}))
+    runs = tmp_path / "runs"
+    assert main(["train", drive, "--algo", "sac", "--hybrid", "run_residual_som", "--config",
+                 str(conf), "--protocol", str(protocol), "--runs-dir", str(runs),
+                 "--checkpoint-every", "10", "--stop-after", "20", "--no-progress"]) == 0
+    run = runs / "OmniDrive-v0" / "sac-run_residual_som" / "0"
+    assert main(["train", drive, "--algo", "sac", "--hybrid", "run_residual_som",
+                 "--resume", str(run), "--no-progress"]) == 0
+    meta = json.loads((run / "meta.json").read_text())
+    assert meta["timesteps"] == 40 and meta["hybrid"] == "run_residual_som"
+    with open(run / "resume" / "replay_buffer.pkl", "rb") as file:
+        replay = pickle.load(file)
+    assert replay.size() == 40  # the first stage's 20 runs and the second's: nothing dropped
