@@ -425,7 +425,8 @@ class ResidualWrapper(gym.Wrapper):
     """The env as a residual policy sees it during training (``HYBRIDS[name]``).
 
     ``gym.make(spec.env_id, ...)`` wrapped in this is what RL Zoo3's ``env_wrapper`` or SB3's
-    ``make_vec_env(wrapper_class=...)`` train on.
+    ``make_vec_env(wrapper_class=...)`` train on. For a run residual (``decides="run"``) one
+    ``step`` plays the env's whole episode and terminates: an episode of one step.
     """
 
     def __init__(self, env: gym.Env, name: str = "residual_guidance",
