@@ -111,19 +111,27 @@ def test_baselines_are_hand_built_and_a_bad_kind_is_refused():
     assert shipped["sac-MAVWaypoint"] == "learned (sac)"
 
 
-def test_a_run_residual_trains_with_sac_one_step_per_run_and_plays_its_first_choice(tmp_path):
-    drive = "mavsoccer/OmniDrive-v0"
+DRIVE = "mavsoccer/OmniDrive-v0"
+
+
+def _train_run_residual(tmp_path, runs: int, *extra: str):
+    """``mavsoccer train`` of ``run_residual_som`` with a tiny SAC budget of ``runs`` runs (one
+    evaluation halfway); ``extra`` CLI flags. Returns the run's folder."""
     conf = tmp_path / "sac.yml"
-    conf.write_text(yaml.safe_dump({drive: {
-        "n_timesteps": 24, "policy": "MlpPolicy", "learning_starts": 8, "batch_size": 8,
+    conf.write_text(yaml.safe_dump({DRIVE: {
+        "n_timesteps": runs, "policy": "MlpPolicy", "learning_starts": 8, "batch_size": 8,
         "buffer_size": 64, "gamma": 0.0, "policy_kwargs": "dict(net_arch=[8])"}}))
     protocol = tmp_path / "protocol.yml"
-    protocol.write_text(yaml.safe_dump({"sac": {drive: {"eval_freq": 12, "eval_episodes": 1}}}))
-    code = main(["train", drive, "--algo", "sac", "--hybrid", "run_residual_som", "--config",
+    protocol.write_text(yaml.safe_dump({"sac": {DRIVE: {"eval_freq": runs // 2,
+                                                        "eval_episodes": 1}}}))
+    assert main(["train", DRIVE, "--algo", "sac", "--hybrid", "run_residual_som", "--config",
                  str(conf), "--protocol", str(protocol), "--runs-dir", str(tmp_path / "runs"),
-                 "--no-progress"])
-    assert code == 0
-    run = tmp_path / "runs" / "OmniDrive-v0" / "sac-run_residual_som" / "0"
+                 "--no-progress", *extra]) == 0
+    return tmp_path / "runs" / "OmniDrive-v0" / "sac-run_residual_som" / "0"
+
+
+def test_a_run_residual_trains_with_sac_one_step_per_run_and_plays_its_first_choice(tmp_path):
+    run = _train_run_residual(tmp_path, 24)
     meta = json.loads((run / "meta.json").read_text())
     assert meta["hybrid"] == "run_residual_som" and meta["timesteps"] == 24
     # One training step per run: the monitor (inside the wrapper) saw 24 whole runs of 90 frames.
@@ -132,9 +140,9 @@ def test_a_run_residual_trains_with_sac_one_step_per_run_and_plays_its_first_cho
     assert lengths == [90] * 24
 
     checkpoint = load_checkpoint(run / "model.zip")
-    env = gym.make(drive)
+    env = gym.make(DRIVE)
     agent = HybridPolicyAgent(env, checkpoint)
-    wrapped = ResidualWrapper(gym.make(drive), "run_residual_som", shaping=False)
+    wrapped = ResidualWrapper(gym.make(DRIVE), "run_residual_som", shaping=False)
     wrapped.core.base = agent.residual.core.base  # the same calibrated map
     obs, info = env.reset(seed=7)
     agent.reset(seed=7)
@@ -153,19 +161,8 @@ def test_a_run_residual_trains_with_sac_one_step_per_run_and_plays_its_first_cho
 def test_a_stopped_sac_run_residual_resumes_with_its_replay_buffer_and_step_count(tmp_path):
     import pickle
 
-    drive = "mavsoccer/OmniDrive-v0"
-    conf = tmp_path / "sac.yml"
-    conf.write_text(yaml.safe_dump({drive: {
-        "n_timesteps": 40, "policy": "MlpPolicy", "learning_starts": 8, "batch_size": 8,
-        "buffer_size": 64, "gamma": 0.0, "policy_kwargs": "dict(net_arch=[8])"}}))
-    protocol = tmp_path / "protocol.yml"
-    protocol.write_text(yaml.safe_dump({"sac": {drive: {"eval_freq": 20, "eval_episodes": 1}}}))
-    runs = tmp_path / "runs"
-    assert main(["train", drive, "--algo", "sac", "--hybrid", "run_residual_som", "--config",
-                 str(conf), "--protocol", str(protocol), "--runs-dir", str(runs),
-                 "--checkpoint-every", "10", "--stop-after", "20", "--no-progress"]) == 0
-    run = runs / "OmniDrive-v0" / "sac-run_residual_som" / "0"
-    assert main(["train", drive, "--algo", "sac", "--hybrid", "run_residual_som",
+    run = _train_run_residual(tmp_path, 40, "--checkpoint-every", "10", "--stop-after", "20")
+    assert main(["train", DRIVE, "--algo", "sac", "--hybrid", "run_residual_som",
                  "--resume", str(run), "--no-progress"]) == 0
     meta = json.loads((run / "meta.json").read_text())
     assert meta["timesteps"] == 40 and meta["hybrid"] == "run_residual_som"

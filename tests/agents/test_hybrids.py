@@ -411,13 +411,13 @@ def test_the_near_miss_charge_grows_as_an_obstacle_comes_closer_and_vanishes_bey
     assert NavigateCollisionShaping(weight=1.0)(u, {}) == 0.0
 
 
+DRIVE = "mavsoccer/OmniDrive-v0"
+
+
 def _cheap_run_wrapper(**kwargs):
     wrapper = ResidualWrapper(gym.make(DRIVE), "run_residual_som", **kwargs)
     wrapper.core.base = make_agent("som", wrapper.unwrapped, **CHEAP_BASE["residual_som"])
     return wrapper
-
-
-DRIVE = "mavsoccer/OmniDrive-v0"
 
 
 def test_a_run_residual_is_one_decision_held_for_the_whole_run():
