@@ -4,10 +4,10 @@ once per machine on first use, then loaded from the cache; nothing compiles at i
 One agent step runs, besides the physics, a handful of small array computations over every
 robot: the command line (``latency.CommandLine``: send the frame's commands with their radio
 jitter, find the command acting at each substep), the camera (``vision.Camera``: noisy
-measurement, velocity from the last detection, dropouts), the wheel encoders and the
-observation table (``observation.SoccerObservation``). As numpy calls each costs a few
-microseconds of call overhead for a few dozen numbers; here each is one plain loop, called once
-per frame by ``game.SoccerGame`` and the envs.
+measurement, velocity from the last detection, dropouts), the wheel encoders, the 5v5
+observation table (``observation.SoccerObservation``) and a single-robot task's observation.
+As numpy calls each costs a few microseconds of call overhead for a few dozen numbers; here
+each is one plain loop, called once per frame by ``game.SoccerGame`` and the envs.
 
 The kernels compute exactly what the straightforward numpy evaluation computes, operation for
 operation (the same IEEE additions, products and quotients in the same order, no fused
@@ -36,6 +36,7 @@ __all__ = [
     "encoder_speeds",
     "near_requests",
     "observation_frame",
+    "own_frame",
     "waiting_frame",
     "wheel_truth",
     "wrap",
@@ -300,6 +301,41 @@ def observation_frame(state, sin, cos, wheel_speeds, history, time_left, parts, 
     for i in range(out.shape[0]):
         for j in range(out.shape[1]):
             out[i, j] = np.float32(flat[index[i, j]])
+
+
+@njit(cache=True)
+def own_frame(out, state, sin_h, cos_h, wheel_speeds, buf, frame, robot, history,
+              reciprocals):  # pragma: no cover - compiled
+    """A single-robot task's observation (single_robot.py): robot ``robot``'s own part written
+    at the start of ``out`` (float32; the task's part, after it, already written), then all of
+    ``out`` clipped to +-OBS_BOUND.
+
+    The own part (``observation.own_parts``): the camera's x, y (times 1 / half length and
+    width), ``sin_h``, ``cos_h`` of its heading, vx, vy (times 1 / top speed), omega (times
+    1 / top rate), min(age, AGE_SCALE) / AGE_SCALE; the encoder speeds (times 1 / top wheel
+    speed); the normalised actions (columns 0-2) of the ``history`` newest commands in the
+    command line's ring ``buf`` (cap, n, width) before frame ``frame``, oldest first (the ring's
+    slot frame mod cap is the oldest). ``state`` (7,) the camera report's row, ``reciprocals``
+    ``ObservationScales.reciprocals``. Each value is one float64 product, rounded once to
+    float32."""
+    cap = buf.shape[0]
+    out[0] = state[0] * reciprocals[0]
+    out[1] = state[1] * reciprocals[1]
+    out[2] = sin_h
+    out[3] = cos_h
+    out[4] = state[3] * reciprocals[2]
+    out[5] = state[4] * reciprocals[2]
+    out[6] = state[5] * reciprocals[3]
+    out[7] = min(state[AGE], AGE_SCALE) * (1.0 / AGE_SCALE)
+    for i in range(3):
+        out[8 + i] = wheel_speeds[i] * reciprocals[4]
+    for h in range(history):
+        slot = (frame + cap - history + h) % cap
+        for a in range(3):
+            out[11 + 3 * h + a] = buf[slot, robot, a]
+    bound = np.float32(OBS_BOUND)
+    for j in range(out.shape[0]):
+        out[j] = max(min(out[j], bound), -bound)
 
 
 @njit(cache=True)

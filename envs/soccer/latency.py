@@ -264,6 +264,12 @@ class CommandLine:
         np.remainder(arrived, cap, arrived)
         return self._buf[arrived, self._robots]
 
+    @property
+    def ring(self) -> np.ndarray:
+        """(capacity, n, width): the sent commands, slot = issue % capacity, the ring's oldest
+        slot frame % capacity (the line's own buffer: read it, do not change it)."""
+        return self._buf
+
     def end_frame(self) -> None:
         """Advance to the next frame (call after the frame's substeps have run)."""
         self.frame += 1

@@ -50,7 +50,6 @@ __all__ = [
     "layout_of",
     "own_parts",
     "pose_features",
-    "write_own",
 ]
 
 OBS_BOUND = 2.0
@@ -121,40 +120,6 @@ def pose_features(
     out[:, 4:6] = velocities[:, 0:2] * (1.0 / scales.max_speed) * sign
     out[:, 6] = velocities[:, 2] * (1.0 / scales.max_angular_speed)
     return out
-
-
-def write_own(
-    out: np.ndarray,
-    layout: dict[str, slice],
-    state: np.ndarray,
-    wheel_speeds: np.ndarray,
-    history: np.ndarray,
-    scales: ObservationScales,
-) -> None:
-    """Write one robot's ``own_parts`` into ``out`` at ``layout`` (world frame, not yet
-    clipped): the values ``SoccerObservation.build`` puts there for a blue robot, by the same
-    arithmetic (products with the reciprocal scales in float64, one rounding to ``out``;
-    numpy's sin and cos, which may differ from ``math``'s in the last bit where numpy uses
-    SIMD code).
-
-    ``state`` (7,) camera x, y, heading, vx, vy, omega, age in frames (a ``VisionReport``
-    row); ``wheel_speeds`` (3,) rad/s; ``history`` (H, >= 3) normalised actions, oldest first.
-    """
-    x, y, h, vx, vy, w, age = state.tolist()
-    inv = scales.reciprocals
-    # Scalars: one robot's 8 values cost less this way than as array operations.
-    out[layout["self"]] = (
-        x * inv[0],
-        y * inv[1],
-        np.sin(h),
-        np.cos(h),
-        vx * inv[2],
-        vy * inv[2],
-        w * inv[3],
-        min(age, AGE_SCALE) * (1.0 / AGE_SCALE),
-    )
-    np.multiply(wheel_speeds, inv[4], out=out[layout["encoders"]])
-    out[layout["commands"]] = history[:, 0:3].ravel()
 
 
 class SoccerObservation:

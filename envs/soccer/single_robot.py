@@ -18,8 +18,8 @@ Every observation starts with the robot's own part (H = 7 for the "paper" latenc
 | ``commands`` | 3 H | the last H actions sent (vx, vy, omega), oldest first |
 | ``task`` | | the task's part (see each env) |
 
-These are the first parts of every 5v5 observation too, built by the same code
-(``observation.write_own``, normalised as ``observation.py`` says); ``env.unwrapped.
+These are the first parts of every 5v5 observation too, with the same arithmetic
+(``frame_kernels.own_frame``, normalised as ``observation.py`` says); ``env.unwrapped.
 observation_layout`` gives the slices. The H commands are all those still in flight plus those
 sent since the reported frame was taken.
 
@@ -65,7 +65,6 @@ from mavsoccer.envs.soccer.observation import (
     ObservationScales,
     layout_of,
     own_parts,
-    write_own,
 )
 
 __all__ = ["SingleRobotEnv"]
@@ -122,6 +121,10 @@ class SingleRobotEnv(CopyableEnv, gym.Env):
         self.game = SoccerGame(self.config)
         self.n = self.game.n
         self.scales = ObservationScales.from_configs(self.config.field, self.config.robot)
+        self._reciprocals = np.array(self.scales.reciprocals)
+        from mavsoccer.envs.soccer.frame_kernels import own_frame
+
+        self._own_frame = own_frame  # compiled on first use (numba's cache after)
         self.history = self.config.history_frames
         self.latency_frames = self.config.latency_frames
         self.observation_layout = layout_of([*own_parts(self.history), ("task", self.task_dim)])
@@ -219,18 +222,14 @@ class SingleRobotEnv(CopyableEnv, gym.Env):
         game = self.game
         report = game.vision.delayed()
         obs = np.empty(self.observation_space.shape, dtype=np.float32)
-        write_own(
-            obs,
-            self.observation_layout,
-            report.state[0],
-            game.encoder_speeds[0],
-            game.commands.history(self.history)[:, 0],
-            self.scales,
-        )
         if self.task_dim:
             obs[self.own_dim :] = self._task_features(report)
-        np.minimum(obs, OBS_BOUND, out=obs)
-        return np.maximum(obs, -OBS_BOUND, out=obs)
+        state = report.state[0]
+        heading = state[2]
+        line = game.commands
+        self._own_frame(obs, state, np.sin(heading), np.cos(heading), game.encoder_speeds[0],
+                        line.ring, line.frame, 0, self.history, self._reciprocals)
+        return obs
 
     def _info(self) -> dict[str, Any]:
         game, world = self.game, self.game.world

@@ -162,6 +162,42 @@ def test_observation_frame_is_the_numpy_builder(m: int, history: int) -> None:
         _same_bits(builder.build_compiled(state, wheels, commands, time_left), expected)
 
 
+@pytest.mark.parametrize("history, frames", [(7, 40), (3, 2), (0, 5), (9, 9)])
+def test_own_frame_is_a_blue_robots_own_part_then_the_clip(history: int, frames: int) -> None:
+    """The single-robot observation: each robot's own part is what the 5v5 builder gives a
+    blue robot there (the numpy evaluation), with the line's command history; the task's part
+    is left as written, and everything is clipped to +-OBS_BOUND."""
+    m, task_dim = 3, 6
+    n = 2 * m
+    scales = ObservationScales.from_configs(field_preset("paper"), RobotConfig())
+    builder = SoccerObservation(m, history, scales)
+    own_dim = builder.layout["ball"].start
+    line = CommandLine(n, 13, LatencyConfig(), 1.0 / 120, 4, min_capacity=history)
+    rng = np.random.default_rng(9)
+    reciprocals = np.array(scales.reciprocals)
+    for _ in range(frames):
+        line.push(rng.uniform(-1.2, 1.2, (n, 13)), rng)
+        line.end_frame()
+    for _ in range(20):
+        state = np.column_stack([
+            rng.uniform(-8, 8, (n + 1, 2)), rng.uniform(-math.pi, math.pi, n + 1),
+            rng.uniform(-10, 10, (n + 1, 3)), rng.integers(0, 15, n + 1).astype(float),
+        ])
+        wheels = rng.uniform(-300, 300, (n, 3))
+        commands = line.history(history)
+        expected = builder.build(state[:n, 0:3], state[:n, 3:6], state[:n, 6], state[n, 0:2],
+                                 state[n, 3:5], float(state[n, 6]), wheels, commands, 1.0)
+        for robot in (0, m - 1):
+            task = rng.uniform(-3, 3, task_dim)
+            out = np.empty(own_dim + task_dim, dtype=np.float32)
+            out[own_dim:] = task
+            heading = state[robot, 2]
+            fk.own_frame(out, state[robot], np.sin(heading), np.cos(heading), wheels[robot],
+                         line.ring, line.frame, robot, history, reciprocals)
+            _same_bits(out[:own_dim], expected[robot, :own_dim])
+            _same_bits(out[own_dim:], np.clip(task.astype(np.float32), -2.0, 2.0))
+
+
 def test_wheel_truth_is_the_numpy_formula() -> None:
     rng = np.random.default_rng(9)
     wheels = rng.normal(0.0, 50.0, (8, 5, 3))
