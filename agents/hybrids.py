@@ -91,7 +91,9 @@ class ResidualSpec:
     residual scales the base's gain groups instead (the module docstring); ``scale`` is then
     each group's largest multiplier as a power of two, and ``planar`` is unused.
     ``decides="run"``: the residual (or the gain multipliers) is chosen on the episode's first
-    observation and held to its end (the module docstring).
+    observation and held to its end (the module docstring). ``base_kwargs``: (name, value)
+    pairs passed to the base agent's constructor, so that a hybrid keeps the base it was
+    trained on when that baseline's defaults change.
     """
 
     name: str
@@ -104,6 +106,7 @@ class ResidualSpec:
     planar: str = "add"
     acts_on: str = "action"
     decides: str = "frame"
+    base_kwargs: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
         if self.planar not in PLANAR_MODES:
@@ -227,6 +230,10 @@ _SHAPING: dict[str, Callable[[], Callable[[Any, dict[str, Any]], float]]] = {
 }
 
 MAV = MAV_WAYPOINT
+# The Kohonen map both som hybrids were trained on: the chord calibration and a neighbourhood
+# held at 0.5 (the som baseline's defaults until they changed to the steady calibration and a
+# shrinking neighbourhood, baselines/som.py); their residuals correct that map's drift.
+SOM_TRAINED_ON = (("measure", "circle"), ("shrink_neighbourhood", False))
 
 HYBRIDS: dict[str, ResidualSpec] = {
     spec.name: spec
@@ -244,9 +251,11 @@ HYBRIDS: dict[str, ResidualSpec] = {
         # the circle calibration aims through the start, so its steady direction is off); 2 deg
         # at 1.2 m/s is 0.04 m/s sideways. Trained on the scored drift angle (DriveDriftShaping,
         # weight 10) beside the env's reward. The other recipes tried (a turning residual,
-        # planar "rotate"; gSDE exploration) are in ppo_hybrids.yml.
+        # planar "rotate"; gSDE exploration) are in ppo_hybrids.yml. All of this is the map it
+        # was trained on, which it keeps (SOM_TRAINED_ON): som's calibration and training have
+        # changed since.
         ResidualSpec("residual_som", OMNI_DRIVE, "som", (0.02, 0.02, 0.02),
-                     shaping="drive_drift", shaping_weight=10.0,
+                     shaping="drive_drift", shaping_weight=10.0, base_kwargs=SOM_TRAINED_ON,
                      description="PPO residual on the Kohonen map's slip-compensated command"),
         # The same correction of the map's (vx, vy), at most 0.09 m/s per axis, chosen once
         # per run from the run's first observation (its commanded direction and speed) and
@@ -258,6 +267,7 @@ HYBRIDS: dict[str, ResidualSpec] = {
         # is left to the map (zero scale). Trained with SAC (sac_hybrids.yml).
         ResidualSpec("run_residual_som", OMNI_DRIVE, "som", (0.03, 0.03, 0.0),
                      shaping="drive_drift", shaping_weight=10.0, decides="run",
+                     base_kwargs=SOM_TRAINED_ON,
                      description="SAC residual on the Kohonen map's command, chosen per run"),
         # The odometry-predicted go-to controller (Pruter et al. 2007, Sect. 4.1), its velocity
         # command turned by at most 0.15 rad and stretched by 0.4-1.6x, its omega by 0.5-1.5x
@@ -348,7 +358,8 @@ class ResidualCore:
         if not isinstance(obs_space, spaces.Box) or len(obs_space.shape) != 1:
             raise ValueError(f"residual hybrids need a flat Box observation, got {obs_space}")
         self.spec = spec
-        self.base = base_agent if base_agent is not None else make_agent(spec.base, env)
+        self.base = (base_agent if base_agent is not None
+                     else make_agent(spec.base, env, **dict(spec.base_kwargs)))
         self.low = space.low.astype(np.float64)
         self.high = space.high.astype(np.float64)
         self.scale = np.asarray(spec.scale, dtype=np.float64)

@@ -19,8 +19,18 @@ angle wrap at 0/360 degrees, and how the neighbourhood h shrinks:
 * Eq. 2 is read with the input x_k (as printed it says x_j). The extended map updates each
   node's label (the three factors) by the same rule toward the sample's target factors,
   ``label_j += eta h(i, j) (y_k - label_j)``, and the node angle toward the sample's direction.
-* h is the chapter's fixed neighbourhood 1 / 0.5 / 0 (winner / ring neighbours / others); the
-  text's "h must shrink" is not applied, since the given h does not shrink.
+* h starts as the chapter's neighbourhood 1 / 0.5 / 0 (winner / ring neighbours / others), and
+  the neighbours' weight is halved whenever eta is (0.5, 0.25, ..., 0.03): the chapter says
+  that eta and h both "have to be decreased" during learning but gives a schedule for eta
+  only. Why it matters: a neighbour weight held at 0.5 pulls every label toward its
+  neighbours' samples to the end, smoothing the correction over about three nodes (34 deg at
+  32 nodes); the correction changes quickly with the direction where the start slips. On the
+  development robots 101-106 (``mavsoccer reproduce som-drift``'s directions and speed) the
+  held weight left a mean ``drift_deg`` of 0.67 deg with the circle calibration (3.6x less
+  than the naive agent's 2.41 deg) and 0.61 deg with the steady one (4.0x); the shrinking
+  weight 0.49 deg (4.9x) and 0.44 deg (5.5x). (A weight of 0 throughout gave 4.9x and 5.4x,
+  no training at all, the labels' linear start, 5.3x and 5.8x.) ``shrink_neighbourhood=False``
+  keeps the weight (the previous behaviour).
 * One iteration = one cycle = one pass over the training set in an order drawn from the rng;
   eta starts at 0.3 and is halved every 30 cycles; training stops after 150 iterations
   (eta: 0.3, 0.15, 0.075, 0.0375, 0.01875).
@@ -90,7 +100,8 @@ class KohonenMap1D:
 
     def __init__(self, n_nodes: int = 32, n_outputs: int = 3, eta0: float = 0.3,
                  halve_every: int = 30, n_iterations: int = 150,
-                 neighbour_weight: float = 0.5, train_angles: bool = True) -> None:
+                 neighbour_weight: float = 0.5, train_angles: bool = True,
+                 shrink_neighbourhood: bool = True) -> None:
         # Defaults: Pruter et al. 2007, Sect. 2.3-2.4 (32 neurons; eta 0.3 halved every 30
         # cycles, stop after 150; h = 1 / 0.5 / 0).
         if n_nodes < 1 or n_outputs < 1:
@@ -104,6 +115,7 @@ class KohonenMap1D:
         self.n_iterations = n_iterations
         self.neighbour_weight = neighbour_weight
         self.train_angles = train_angles
+        self.shrink_neighbourhood = shrink_neighbourhood
         # phi_i <- i * 360 / n (Sect. 2.3), in radians.
         self.angles = np.arange(n_nodes) * (TWO_PI / n_nodes)
         self.labels = np.zeros((n_nodes, n_outputs))
@@ -112,6 +124,13 @@ class KohonenMap1D:
     def learning_rate(self, iteration: int) -> float:
         """eta at a (0-based) iteration: eta0 halved every ``halve_every`` iterations."""
         return self.eta0 * 0.5 ** (iteration // self.halve_every)
+
+    def neighbour_weight_at(self, iteration: int) -> float:
+        """h of the winner's ring neighbours at a (0-based) iteration: ``neighbour_weight``,
+        halved with eta if ``shrink_neighbourhood``."""
+        if not self.shrink_neighbourhood:
+            return self.neighbour_weight
+        return self.neighbour_weight * 0.5 ** (iteration // self.halve_every)
 
     def fit(self, directions: np.ndarray, factors: np.ndarray,
             rng: np.random.Generator, init_labels: bool = True) -> KohonenMap1D:
@@ -140,12 +159,13 @@ class KohonenMap1D:
         # Neighbourhood on the ring: offsets -1, 0, +1 with h = 0.5, 1, 0.5 (fewer nodes: the
         # same node is not updated twice).
         offsets = [0] if n == 1 else ([0, 1] if n == 2 else [-1, 0, 1])
-        h = np.array([1.0 if o == 0 else self.neighbour_weight for o in offsets])
+        is_neighbour = np.array([o != 0 for o in offsets])
         offsets_arr = np.array(offsets)
         self.eta_history = []
         for iteration in range(self.n_iterations):
             eta = self.learning_rate(iteration)
             self.eta_history.append(eta)
+            h = np.where(is_neighbour, self.neighbour_weight_at(iteration), 1.0)
             for k in rng.permutation(phi.size):
                 # The winner: smallest distance d_i on the ring (largest activation e^-d_i).
                 winner = int(np.abs(ring_difference(phi[k], angles)).argmin())
@@ -391,20 +411,22 @@ class SOMDriveAgent:
     (``naive.HeadingFilter``, gain ``heading_filter_gain``) started at the start heading;
     ``"camera"`` the raw camera heading, as ``naive_drive`` uses it.
 
-    Why the defaults (measure "circle", heading "start"): the circle calibration aims each
-    direction through the start's slip and heading jump, which repeat run after run on one robot;
-    a robot that then drives open loop repeats them too. A camera heading sees the jump and
-    rotates the command a second time, so it goes with ``measure="body"`` (the steady drift in
-    the robot frame; the previous default: ``measure="body", heading="filtered",
-    calibration_speeds=(0.75,), iterations=2``). Measured: in ``mavsoccer reproduce
-    som-drift`` (held-out robots and directions, 0.75 m/s) the defaults cut mean ``drift_deg``
-    3.3x (the previous default 2.8x) and the 1 m circle 3.6x (1.7x); on the leaderboard's
-    OmniDrive task (robot 0, speeds 0.3-1.2 m/s, seeds 1000000-1000049) they are level with
-    the previous default on ``drift_deg`` (IQM 0.490 against 0.485 deg, paired difference
-    -0.04 [-0.15, 0.13]; naive 1.954) and better on the mean circle drift (0.52 against
-    0.98 deg): open loop gains at low speeds and loses above about 1 m/s, where the start
-    slips longest. The cost: 4 x 36 x 3 = 432 calibration runs of 3 s (the previous default:
-    72), remembered per process (``_calibrations``).
+    Why the defaults (measure "steady", heading "start", a shrinking neighbourhood): the
+    calibration aims each direction's travel once the robot is at speed, which, open loop from
+    rest, holds the start's heading jump; that jump repeats run after run on one robot, and a
+    robot that then drives open loop repeats it too. A camera heading sees the jump and rotates
+    the command a second time, so it goes with ``measure="body"`` (the steady drift in the
+    robot frame). The map's neighbourhood shrinks with its learning rate (``KohonenMap1D``),
+    as the chapter asks; held at 0.5 it smoothed the correction away where it changes quickly
+    with the direction. Measured: in ``mavsoccer reproduce som-drift`` (held-out robots and
+    directions, 0.75 m/s) the defaults cut mean ``drift_deg`` 5.3x and the 1 m circle 5.8x
+    (the previous default, the chord calibration with the neighbourhood held, 3.3x and 3.6x;
+    ``shrink_neighbourhood=False, measure="circle"`` restores it); on the leaderboard's
+    OmniDrive task (robot 0, speeds 0.3-1.2 m/s, seeds 1000000-1000049) the IQM of
+    ``drift_deg`` is 0.26 deg against the previous default's 0.49 deg (paired -0.25 [-0.37,
+    -0.14]; naive 1.95 deg, paired against it -1.59 [-1.77, -1.44]) and the mean circle drift
+    0.29 against 0.52 deg. The cost: 4 x 36 x 3 = 432 calibration runs of 3 s (10 s of wall
+    time in the reproduction), remembered per process (``_calibrations``).
 
     ``calibration`` (a ``DriveCalibration`` or a sequence of them, for this robot) skips the
     calibration runs, e.g. to compare maps of several sizes on one calibration. Calibration
@@ -413,10 +435,10 @@ class SOMDriveAgent:
 
     def __init__(self, env: Any, n_nodes: int = 32, n_directions: int = 36,
                  iterations: int = 3, calibration_speeds: Sequence[float] | None = None,
-                 measure: str = "circle", heading: str = "start", labels: str = "full",
+                 measure: str = "steady", heading: str = "start", labels: str = "full",
                  heading_filter_gain: float = 0.1, seed: int = 0,
-                 calibration: DriveCalibration | Sequence[DriveCalibration] | None = None
-                 ) -> None:
+                 calibration: DriveCalibration | Sequence[DriveCalibration] | None = None,
+                 shrink_neighbourhood: bool = True) -> None:
         from mavsoccer.baselines.naive import DRIVE_HEADING_SOURCES, HeadingFilter
 
         if heading not in DRIVE_HEADING_SOURCES:
@@ -440,8 +462,9 @@ class SOMDriveAgent:
         elif isinstance(calibration, DriveCalibration):
             calibration = (calibration,)
         self.calibrations = tuple(calibration)
-        self.compensator = SpeedScheduledCompensator.fit(self.calibrations, robot, n_nodes,
-                                                         labels, seed=seed)
+        self.compensator = SpeedScheduledCompensator.fit(
+            self.calibrations, robot, n_nodes, labels, seed=seed,
+            shrink_neighbourhood=shrink_neighbourhood)
 
     @property
     def calibration(self) -> DriveCalibration:

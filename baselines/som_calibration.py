@@ -17,11 +17,13 @@ and driven again. Each run yields both measurements (``CalibrationRun``):
   track (``fit_body_velocity``) -- what a static map can cancel of the steady drift;
 * ``circle_error``: the chapter's stage-2 drift, the angle from the commanded direction to the
   chord from the start to the point where the track crosses the circle of
-  ``drive_env.CIRCLE_RADIUS_M`` (half the run if that is shorter), the start included.
+  ``drive_env.CIRCLE_RADIUS_M`` (half the run if that is shorter), the start included;
+* ``steady_error``: the angle from the commanded direction to the direction the robot travels
+  in once at speed, in the world frame (a least-squares line through the same camera track).
 
 ``measure`` picks how the command is corrected:
 
-* ``"circle"`` (the chapter's measurement; the ``som`` agent's default): the rotation rate at
+* ``"circle"`` (the chapter's measurement; ``calibrate_drive``'s default): the rotation rate at
   speed is cancelled, omega <- omega - body_omega (stage 1: the orientation must not change
   while moving; the heading jump of a slipping start is a one-off offset, which a rotation rate
   could undo only by turning the robot after the 1 m point), then the translation is turned by
@@ -30,6 +32,17 @@ and driven again. Each run yields both measurements (``CalibrationRun``):
   stages leave the speed alone). The command then aims through the start's repeatable
   transient, which is what a robot driving open loop (the chapter's robots, ``heading="start"``
   in the agent) needs.
+* ``"steady"`` (the ``som`` agent's default): as ``"circle"``, with the steady travel
+  direction aimed instead of the chord. The chord also holds the start's sideways slip, so a
+  command that aims it leaves the rest of the run off by about that slip over the circle's
+  radius; the steady direction holds the start's heading jump (which the open-loop robot
+  keeps) but not the slip. Measured on the development robots 101-106 (``mavsoccer reproduce
+  som-drift``'s directions and speed, three runs per direction, the map's neighbourhood held
+  as it was then, ``som.KohonenMap1D``): mean ``drift_deg`` 2.41 -> 0.61 deg (4.0x) against
+  the circle's 0.67 deg (3.6x), the 1 m circle 0.46 deg with either; per frame, the circle
+  leaves 0.58 deg after the first half second and the steady aim 0.51 deg, and they leave 2.3
+  and 2.4 deg in the first quarter second, the start's slip, which no constant command can
+  cancel.
 * ``"body"``: c <- c + (b_desired - b) with b the steady body velocity, b_desired =
   (v cos phi, v sin phi, 0): the steady drift only, measured in the robot frame; it suits an
   agent that rotates its command by a camera heading (which sees the start's heading jump).
@@ -59,7 +72,7 @@ __all__ = [
 ]
 
 TWO_PI = 2.0 * np.pi
-MEASURES = ("circle", "body")
+MEASURES = ("circle", "steady", "body")
 CALIBRATION_SEED_BASE = 3_000_000  # episode seeds of calibration runs: outside the protocol's
 # training (seed * 1000 + i), validation (500_000 + ...) and held-out (1_000_000 + ...) ranges.
 CALIBRATION_RUN_S = 3.0  # OmniDrive's default episode: at 0.75 m/s, 2.25 m across the field
@@ -116,12 +129,24 @@ class CalibrationRun:
     circle's radius; ``lever_s``: how far (rad per rad/s) a change of the command's rotation
     rate turns that chord -- the distance-weighted mean time of the path inside the circle
     after the command arrived (a heading error growing from then on turns each piece of the
-    path by its heading)."""
+    path by its heading); ``steady_error``: signed angle from the commanded direction to the
+    world-frame direction of travel once at speed, and ``steady_lever_s`` how far a change of
+    the rotation rate turns it (the mean time after the command arrived of the captures it
+    is fitted to); NaN where a run did not measure them."""
 
     body: np.ndarray
     circle_error: float
     circle_radius_m: float
     lever_s: float
+    steady_error: float = math.nan
+    steady_lever_s: float = math.nan
+
+    def aimed(self, measure: str) -> tuple[float, float]:
+        """(error, lever) of what ``measure`` aims: the chord ("circle") or the steady travel
+        direction ("steady")."""
+        if measure == "steady":
+            return self.steady_error, self.steady_lever_s
+        return self.circle_error, self.lever_s
 
 
 def _circle_measurement(times: np.ndarray, poses: np.ndarray, commanded: float,
@@ -148,6 +173,17 @@ def _circle_measurement(times: np.ndarray, poses: np.ndarray, commanded: float,
     mid = 0.5 * (when[1:] + when[:-1])
     lever = float((pieces * np.maximum(mid - command_delay_s, 0.0)).sum() / pieces.sum())
     return error, lever
+
+
+def _steady_measurement(times: np.ndarray, poses: np.ndarray, commanded: float,
+                        command_delay_s: float) -> tuple[float, float]:
+    """(steady error, lever) of the captures of a robot at speed; see ``CalibrationRun``: the
+    direction of the least-squares velocity of x(t) and y(t)."""
+    t = times - times.mean()
+    vx = float(t @ (poses[:, 0] - poses[:, 0].mean()))
+    vy = float(t @ (poses[:, 1] - poses[:, 1].mean()))
+    error = math.remainder(math.atan2(vy, vx) - commanded, 2.0 * math.pi)
+    return error, float(np.mean(times - command_delay_s))
 
 
 def drive_and_measure(env: Any, body_command: np.ndarray, direction_body: float, speed: float,
@@ -185,9 +221,12 @@ def drive_and_measure(env: Any, body_command: np.ndarray, direction_body: float,
             f"calibration run too short: {int(steady.sum())} camera captures after the robot "
             f"reached speed ({after:.2f} s); use runs of a few seconds (make_calibration_env)")
     radius = min(CIRCLE_RADIUS_M, 0.5 * speed * unwrapped.max_steps * unwrapped.frame_dt)
-    error, lever = _circle_measurement(t, p, heading + direction_body, radius,
-                                       latency.command_delay_s)
-    return CalibrationRun(fit_body_velocity(t[steady], p[steady]), error, radius, lever)
+    commanded = heading + direction_body
+    error, lever = _circle_measurement(t, p, commanded, radius, latency.command_delay_s)
+    steady_error, steady_lever = _steady_measurement(t[steady], p[steady], commanded,
+                                                     latency.command_delay_s)
+    return CalibrationRun(fit_body_velocity(t[steady], p[steady]), error, radius, lever,
+                          steady_error, steady_lever)
 
 
 class HoldAction:
@@ -217,7 +256,8 @@ class DriveCalibration:
     ``commands`` (K, 3) the corrected body commands (SI) for each direction; ``measured``
     (I, K, 3) the steady body velocity the camera measured in each iteration (iteration 0: the
     nominal command); ``runs`` the episodes driven; ``measure`` the correction used
-    (``MEASURES``); ``circle_errors`` (I, K) the signed circle error of each run (rad)."""
+    (``MEASURES``); ``circle_errors`` and ``steady_errors`` (I, K) the signed circle and steady
+    errors of each run (rad; ``CalibrationRun``)."""
 
     directions: np.ndarray
     speed: float
@@ -226,6 +266,7 @@ class DriveCalibration:
     runs: int
     measure: str = "body"
     circle_errors: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    steady_errors: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
 
 def _corrected(command: np.ndarray, run: CalibrationRun, desired: np.ndarray, measure: str,
@@ -240,13 +281,14 @@ def _corrected(command: np.ndarray, run: CalibrationRun, desired: np.ndarray, me
         # The nominal kinematics are the identity on body velocities: the error corrects it.
         return command + (desired - run.body), 0.0, 0.0
     d_omega = -omega_gain * float(run.body[2])
-    turn = -(run.circle_error + d_omega * run.lever_s) / sensitivity
+    error, lever = run.aimed(measure)
+    turn = -(error + d_omega * lever) / sensitivity
     scale = math.hypot(desired[0], desired[1]) / max(math.hypot(run.body[0], run.body[1]), 1e-6)
     c, s = math.cos(turn), math.sin(turn)
     vx, vy = float(command[0]), float(command[1])
     corrected = np.array([scale * (c * vx - s * vy), scale * (s * vx + c * vy),
                           float(command[2]) + d_omega])
-    return corrected, turn, d_omega * run.lever_s
+    return corrected, turn, d_omega * lever
 
 
 # A secant estimate of the chord's sensitivity from one correction: trusted only when that
@@ -281,6 +323,8 @@ def calibrate_drive(env: Any, n_directions: int = 36, speed: float | None = None
     commands = desired.copy()
     measured = np.zeros((iterations, n_directions, 3))
     circle_errors = np.zeros((iterations, n_directions))
+    steady_errors = np.zeros((iterations, n_directions))
+    aimed = circle_errors if measure != "steady" else steady_errors
     sensitivity = np.ones(n_directions)
     turns, rotation_turns = np.zeros(n_directions), np.zeros(n_directions)
     for iteration in range(iterations):
@@ -289,10 +333,11 @@ def calibrate_drive(env: Any, n_directions: int = 36, speed: float | None = None
             run = drive_and_measure(env, commands[k], float(phi), speed, run_seed)
             measured[iteration, k] = run.body
             circle_errors[iteration, k] = run.circle_error
+            steady_errors[iteration, k] = run.steady_error
             if iteration > 0 and abs(turns[k]) >= SECANT_MIN_STEP_RAD:
                 # The start's transient changes with the direction too (the drift curve has a
                 # slope over phi), so the chord may turn more or less than the command did.
-                actual = run.circle_error - circle_errors[iteration - 1, k] - rotation_turns[k]
+                actual = aimed[iteration, k] - aimed[iteration - 1, k] - rotation_turns[k]
                 sensitivity[k] = float(np.clip(actual / turns[k], *SENSITIVITY_RANGE))
             # Gains 1, 1, 1/2, 1/3, ... on the rotation rate: two full steps (the first leaves
             # a systematic part), then the mean of the per-run estimates, each with the camera
@@ -301,7 +346,7 @@ def calibrate_drive(env: Any, n_directions: int = 36, speed: float | None = None
                 commands[k], run, desired[k], measure, sensitivity[k],
                 1.0 / max(iteration, 1))
     return DriveCalibration(directions, float(speed), commands, measured,
-                            iterations * n_directions, measure, circle_errors)
+                            iterations * n_directions, measure, circle_errors, steady_errors)
 
 
 def calibrate_speeds(env: Any, speeds: Sequence[float], n_directions: int = 36,

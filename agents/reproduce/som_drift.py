@@ -8,52 +8,52 @@ and found the maximum drift falling with the number of neurons (Fig. 10, powers 
 Here, in ``OmniDrive-v0``: for each held-out robot (variation seeds never used while the method
 or the world's drift model was developed or tuned: development used seeds 0-4, 11 and 101-106;
 robots 201 and 202 chose between calibration variants) the ``som`` agent calibrates its maps on
-that robot as the chapter measured (``baselines.som_calibration``, ``measure="circle"``): open
-loop from rest, the rotation rate at speed cancelled (stage 1) and the chord from the start to
-the 1 m circle aimed at the commanded direction (stage 2), 36 directions (k 10 deg), three runs
-each, at four speeds over the task's range (0.3, 0.6, 0.9, 1.2 m/s; one 32-node map per speed,
-interpolated in speed); it then drives open loop (start heading), as the chapter's robots
-drove their map. Both agents drive 20 held-out directions (18 k + 5 deg: none is a calibration
-direction) at 0.75 m/s (between two calibration speeds) from rest for the episode's 3 s. Drift
-is the env's ``drift_deg`` (mean absolute angle between the commanded direction and the true
-motion per frame, the start included); the signed curves use the same frames (truth, for
-analysis only). A second row uses the chapter's own measurement, the env's ``circle_drift_deg``
-(where the robot crosses a 1 m circle around its start, Sect. 2.2, Fig. 5). Ablations: the same
+that robot as the chapter measured, open loop from rest (``baselines.som_calibration``,
+``measure="steady"``): the rotation rate at speed cancelled (stage 1) and the direction the
+robot travels in once at speed aimed at the commanded direction (the chapter's stage 2 aims the
+chord from the start to the 1 m circle, which also holds the start's sideways slip: an
+ablation below), 36 directions (k 10 deg), three runs each, at four speeds over the task's
+range (0.3, 0.6, 0.9, 1.2 m/s; one 32-node map per speed, trained by the chapter's rule with
+the neighbourhood shrinking with the learning rate, interpolated in speed); it then drives open
+loop (start heading), as the chapter's robots drove their map. Both agents drive 20 held-out
+directions (18 k + 5 deg: none is a calibration direction) at 0.75 m/s (between two
+calibration speeds) from rest for the episode's 3 s. Drift is the env's ``drift_deg`` (mean
+absolute angle between the commanded direction and the true motion per frame, the start
+included); the signed curves use the same frames (truth, for analysis only). A second row uses
+the chapter's own measurement, the env's ``circle_drift_deg`` (where the robot crosses a 1 m
+circle around its start, Sect. 2.2, Fig. 5). Ablations: the chord calibration (the chapter's
+stage 2); the map's neighbourhood held at 0.5 to the end; both (the previous default); the same
 maps with the filtered camera heading (which sees the start's heading jump the maps already
-aim through), the previous default (``measure="body"``: the steady body velocity in the robot
-frame, at 0.75 m/s, two runs, with the filtered heading), and the naive agent with the filter.
-Rows at 0.4 and 1.1 m/s show the speed dependence.
+aim through); the default before that (``measure="body"``: the steady body velocity in the
+robot frame, at 0.75 m/s, two runs, with the filtered heading); and the naive agent with the
+filter. Rows at 0.4 and 1.1 m/s show the speed dependence.
 
-Measured (6 robots x 20 directions, naive / som mean ``drift_deg``): 2.25 / 0.69 deg, 3.3x;
-the 1 m circle 1.80 / 0.50 deg, 3.6x; the previous default 0.80 deg (2.8x) and 1.07 deg at the
-circle (1.7x); the same maps with the filtered heading 2.02 deg. Max drift against neurons
-falls from 8.0 (4) and 2.8 (8) to 1.6 (32) and 1.2 deg (64 and more). At 0.4 m/s the maps cut
-``drift_deg`` 7.4x, at 1.1 m/s 1.6x.
+Measured (6 robots x 20 directions, naive / som mean ``drift_deg``): 2.25 / 0.42 deg, 5.3x;
+the 1 m circle 1.80 / 0.31 deg, 5.8x; max drift over directions 3.90 / 1.12 deg. Ablations:
+the chord calibration 0.49 deg (4.6x), the held neighbourhood 0.63 deg (3.6x), both (the
+previous default) 0.69 deg (3.3x), the filtered heading 2.17 deg, the steady body-velocity
+default 0.80 deg (2.8x). Max drift against neurons falls from 6.0 (4) and 2.5 (8) to 1.1
+(32) and 0.9 deg (64 and more). At 0.4 m/s the maps cut ``drift_deg`` 9.5x, at 1.1 m/s 2.6x.
 
-Why the reduction stays below the chapter's 5x: the firmware ramp (``RobotConfig.
-max_acceleration`` 4 m/s^2) is above the robot's traction limit, so every start slips and the
-heading jumps during the ramp. The circle calibration aims through that transient, which repeats
-on one robot, but (i) the open-loop robot integrates what is left of its rotation rate (the
-camera fit's noise, about 0.4 deg/s per run, and what three runs leave: the mean circle error
-over the calibration was 5.06, 1.99, 0.79 deg after 0, 1, 2 corrections), (ii) the transient
-changes quickly with the direction (on robot 21 the chord turned 1.4-1.8 times as far as the
-command), so the map's 10 deg steps leave interpolation error (72 directions instead of 36: 4.5x
-instead of 4.2x on robots 201-202, 10 directions, an earlier step rule), and (iii) faster starts
-slip longer and repeat less (1.6x at 1.1 m/s). With a camera heading instead (the previous
-default) the heading jump is caught about 10 frames late: over the steady part alone that map
-cut ``drift_deg`` 3.7x, the 1 m circle only 1.7x. More calibration helps little: on the
-development robots 101-106, where the defaults (36 directions, three runs each) cut
-``drift_deg`` 3.52x, eight runs per direction gave 3.80x, 72 directions with four runs 3.88x and
-with eight 3.87x (the 1 m circle 3.85x, 4.00x, 4.36x, 4.21x), at two to five times the
-calibration runs; the circle error of the calibration itself levels off at about 0.2 deg after
-four runs. With the ramp at 3.5 / 3 / 2 m/s^2 (a world change, every agent alike, measured with
-the previous default) ``drift_deg`` fell 3.3x / 4.0x / 4.8x and the 1 m circle 2.1x / 3.1x /
-5.1x, but a gentler ramp changes every start and stop: at 3 m/s^2, on one of three go-to seeds
-the naive go-to controller overshot 1.5 cm under the chapter's latency and 8.6 cm without it
-(the stopping problem of Fig. 13 gone), the MLP go-to agent's mean overshoot was 0.11 m against
-the naive 0.18 m (not cut to a third), and robot 2's stage-2 drift at 0.5 m/s varied by only 0.2
-deg (std) over phi (tests/baselines/test_naive_drive_goto.py, test_latency_agents.py,
-tests/envs/soccer/test_world_drift.py fail), so the ramp stays at 4 m/s^2.
+What held the map back before (3.3x): the neighbourhood. The chapter says that the learning
+rate and the neighbourhood "have to be decreased" during training but gives a schedule for the
+learning rate only; a neighbourhood held at 1 / 0.5 / 0 to the end pulls every label toward
+its neighbours' samples and smooths the correction over about three nodes, where it changes
+quickly with the direction (the start slips in some directions more than in others). On the
+development robots a calibration's own commands, held open loop at the calibration
+directions, drifted 0.34 deg while the map trained on them drifted 0.68 deg at the same
+directions (robots 101-103, one speed, 12 directions each); halving the neighbours' weight with
+the learning rate brought the development robots from 3.6x to 4.9x (chord calibration) and
+from 4.0x to 5.5x (steady). Neither the speed interpolation (a map calibrated at the test speed
+itself did no better: 3.4x against 3.6x, chord calibration, held neighbourhood) nor the
+repeatability of the world (one robot and command, 16 seeds: the signed drift's standard
+deviation at most 0.008 deg over four directions) limited it.
+
+What stays: the firmware ramp (``RobotConfig.max_acceleration`` 4 m/s^2) is above the robot's
+traction limit, so every start slips and the heading jumps during the ramp. On the development
+robots the maps leave 2.5 deg of drift in a run's first quarter second, which no constant
+command cancels, and 0.3 deg after it: the start is now about half of what is left. Faster
+starts slip longer (2.6x at 1.1 m/s).
 """
 
 from __future__ import annotations
@@ -152,7 +152,8 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     n_calibration, iterations = (12, 2) if quick else (36, 3)
     node_counts = (2, 8, 32) if quick else NODE_COUNTS
     variants = ("naive", "som") if quick else (
-        "naive", "som", "som_filtered", "som_body", "naive_filtered")
+        "naive", "som", "som_circle", "som_fixed_h", "som_previous", "som_filtered", "som_body",
+        "naive_filtered")
     other_speeds = () if quick else OTHER_SPEEDS
 
     drift = {v: [] for v in variants}  # per robot: (D,) mean |drift|
@@ -160,7 +161,7 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     circle = {v: [] for v in variants}  # per robot: (D,) the chapter's 1 m-circle drift
     at_speed = {(v, name): [] for v in other_speeds for name in ("naive", "som")}
     max_by_nodes = {"full": [], "residual": []}  # per robot: (len(node_counts),)
-    calibration_s, calibration_runs, before, chord_by_iteration = [], 0, [], []
+    calibration_s, calibration_runs, before, steady_by_iteration = [], 0, [], []
     for r, robot_seed in enumerate(robots):
         env = gym.make(OMNI_DRIVE, robot_seed=robot_seed)
         try:
@@ -170,8 +171,11 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
             copy = make_calibration_env(env)
             start = time.perf_counter()
             try:
-                calibrations = calibrate_speeds(copy, speeds, n_calibration, iterations)
+                calibrations = calibrate_speeds(copy, speeds, n_calibration, iterations,
+                                                measure="steady")
                 calibration_s.append(time.perf_counter() - start)
+                chord = (None if quick else calibrate_speeds(copy, speeds, n_calibration,
+                                                             iterations, measure="circle"))
                 body = (None if quick else
                         calibrate_drive(copy, n_calibration, TEST_SPEED, 2, measure="body"))
             finally:
@@ -185,8 +189,8 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
             before.append((_mean_abs_deg(angle_error), _mean_abs_deg(first[:, 2]),
                            _mean_abs_deg(np.concatenate([c.circle_errors[0]
                                                          for c in calibrations]))))
-            chord_by_iteration.append([_mean_abs_deg(np.concatenate(
-                [c.circle_errors[i] for c in calibrations])) for i in range(iterations)])
+            steady_by_iteration.append([_mean_abs_deg(np.concatenate(
+                [c.steady_errors[i] for c in calibrations])) for i in range(iterations)])
             agents = {
                 "naive": NaiveDriveAgent(env),
                 "som": SOMDriveAgent(env, calibration=calibrations),
@@ -194,7 +198,13 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
                 "naive_filtered": NaiveDriveAgent(env, heading="filtered"),
             }
             if body is not None:
-                agents["som_body"] = SOMDriveAgent(env, calibration=body, heading="filtered")
+                agents["som_body"] = SOMDriveAgent(env, calibration=body, heading="filtered",
+                                                   shrink_neighbourhood=False)
+                agents["som_circle"] = SOMDriveAgent(env, calibration=chord)
+                agents["som_fixed_h"] = SOMDriveAgent(env, calibration=calibrations,
+                                                      shrink_neighbourhood=False)
+                agents["som_previous"] = SOMDriveAgent(env, calibration=chord,
+                                                       shrink_neighbourhood=False)
             for name in variants:
                 d, s, c = _drift_curve(env, agents[name], directions, TEST_SPEED, r)
                 drift[name].append(d)
@@ -225,7 +235,7 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     ax.plot(directions_deg, signed["naive"][0], "o-", color="#c04030",
             label="naive: inverse kinematics, camera heading")
     ax.plot(directions_deg, signed["som"][0], "s-", color="#3060d0",
-            label="som: 32-node maps (1 m circle calibration), open loop")
+            label="som: 32-node maps (steady calibration), open loop")
     ax.axhline(0.0, color="black", lw=0.6)
     ax.set_xlabel("commanded direction phi (deg)")
     ax.set_ylabel("signed drift (deg)")
@@ -234,6 +244,8 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
     ax = axes[1]
     styles = {"naive": ("o-", "#c04030"), "som": ("s-", "#3060d0"),
               "naive_filtered": ("^--", "#d08020"), "som_filtered": ("v--", "#40a040"),
+              "som_circle": ("D-", "#8040c0"), "som_fixed_h": ("P:", "#30a0a0"),
+              "som_previous": ("*:", "#404040"),
               "som_body": ("x:", "#808080")}
     for name in variants:
         marker, colour = styles[name]
@@ -280,20 +292,25 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
             f"{circle_ratio:.1f}x ({circle_mean['naive']:.2f} / {circle_mean['som']:.2f} deg)",
             "5x (Fig. 11 vs Fig. 6; Fig. 5's measurement)", where),
         Row("mean drift_deg, naive (camera heading)", f"{mean['naive']:.2f} deg", "", where),
-        Row("mean drift_deg, som (32-node maps at 4 speeds, circle calibration, open loop)",
+        Row("mean drift_deg, som (32-node maps at 4 speeds, steady calibration, open loop)",
             f"{mean['som']:.2f} deg", "", where + "; the test speed lies between two "
             "calibration speeds"),
         Row("max drift over directions, naive / som", f"{peak['naive']:.2f} / {peak['som']:.2f}"
             " deg", "about 15 / 3.5 deg (Figs. 6, 11)", "mean over robots of the per-robot max"),
     ]
-    notes = {"som_filtered": "the same maps, filtered camera heading",
-             "som_body": "steady body-velocity calibration at 0.75 m/s, filtered camera heading "
-                         "(the previous default)",
+    notes = {"som_circle": "maps calibrated on the chord to the 1 m circle (the chapter's "
+                           "stage 2, measure='circle') instead of the steady direction",
+             "som_fixed_h": "the same calibration, the map's neighbourhood held at 0.5",
+             "som_previous": "chord calibration, neighbourhood held at 0.5 (the previous "
+                             "default)",
+             "som_filtered": "the same maps, filtered camera heading",
+             "som_body": "steady body-velocity calibration at 0.75 m/s, filtered camera heading, "
+                         "neighbourhood held (the default before the previous one)",
              "naive_filtered": "the naive agent with the filtered heading"}
     for name in variants[2:]:
         rows.append(Row(f"ablation: mean drift_deg, {name}",
-                        f"{mean[name]:.2f} deg (circle {np.mean(circle[name]):.2f} deg)", "",
-                        notes[name]))
+                        f"{mean[name]:.2f} deg ({mean['naive'] / mean[name]:.1f}x; circle "
+                        f"{np.mean(circle[name]):.2f} deg)", "", notes[name]))
     for v in other_speeds:
         values = {name: float(np.mean(at_speed[(v, name)])) for name in ("naive", "som")}
         rows.append(Row(f"drift reduction at {v} m/s (mean drift_deg naive / som)",
@@ -313,8 +330,8 @@ def run(out_dir: Path, quick: bool = False) -> Reproduction:
             f"{before_arr[:, 0].mean():.2f} deg at speed, {before_arr[:, 1].mean():.2f} deg/s "
             f"rotation, {before_arr[:, 2].mean():.2f} deg at the circle",
             "up to about 15 deg (Fig. 6)", "camera; mean over calibration speeds and directions"),
-        Row("calibration: mean absolute circle error per iteration",
-            ", ".join(f"{v:.2f}" for v in np.mean(chord_by_iteration, axis=0)) + " deg", "",
+        Row("calibration: mean absolute steady error per iteration",
+            ", ".join(f"{v:.2f}" for v in np.mean(steady_by_iteration, axis=0)) + " deg", "",
             "camera; iteration 0 drives the nominal command"),
         Row("calibration cost per robot (the som agent's maps)", f"{calibration_runs} runs "
             "of 3 s, "

@@ -350,6 +350,24 @@ def test_gain_scheduling_needs_a_base_with_gains():
                                                   acts_on="gains"))
 
 
+def test_a_hybrid_builds_its_base_with_the_settings_it_was_trained_on():
+    """``base_kwargs`` reach the base's constructor; the per-frame som residual keeps the map
+    it was trained on (chord calibration, neighbourhood held) after som's defaults changed."""
+    from mavsoccer.agents.hybrids import SOM_TRAINED_ON, ResidualCore
+
+    spec = ResidualSpec("filtered", "mavsoccer/OmniDrive-v0", "naive_drive", (0.1, 0.1, 0.1),
+                        base_kwargs=(("heading", "filtered"),))
+    env = gym.make(spec.env_id)
+    try:
+        assert ResidualCore(env, spec).base.heading_source == "filtered"
+        plain = ResidualSpec("plain", spec.env_id, "naive_drive", (0.1, 0.1, 0.1))
+        assert ResidualCore(env, plain).base.heading_source == "camera"
+    finally:
+        env.close()
+    assert HYBRIDS["residual_som"].base_kwargs == SOM_TRAINED_ON
+    assert dict(SOM_TRAINED_ON) == {"measure": "circle", "shrink_neighbourhood": False}
+
+
 NAVIGATE = "mavsoccer/OmniNavigate-v0"
 
 

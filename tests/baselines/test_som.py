@@ -50,6 +50,46 @@ def test_one_update_follows_eq2_with_the_ring_neighbourhood():
     assert som.angles[7] > angles0[7]  # node 7 (315 deg) moves forward across 360 toward 3 deg
 
 
+def test_the_neighbourhood_shrinks_with_the_learning_rate_unless_held():
+    """The chapter: eta and h "have to be decreased"; the neighbours' weight is halved with
+    eta (0.5, 0.25, ...), or held at 0.5 with ``shrink_neighbourhood=False``."""
+    shrinking, held = KohonenMap1D(32), KohonenMap1D(32, shrink_neighbourhood=False)
+    assert [shrinking.neighbour_weight_at(i) for i in (0, 29, 30, 60, 149)] == [
+        0.5, 0.5, 0.25, 0.125, 0.03125]
+    assert {held.neighbour_weight_at(i) for i in range(150)} == {0.5}
+    # A late update moves the winner's neighbours by eta x the shrunk weight.
+    som = KohonenMap1D(8, n_iterations=31, train_angles=False)
+    som.labels = np.zeros((8, 3))
+    phi, target = np.array([np.deg2rad(3.0)]), np.array([[1.0, -2.0, 0.5]])
+    som.fit(phi, target, np.random.default_rng(0), init_labels=False)
+    winner = 1.0 - (1.0 - 0.3) ** 30 * (1.0 - 0.15)  # 30 steps at 0.3, one at 0.15
+    neighbour = 1.0 - (1.0 - 0.15) ** 30 * (1.0 - 0.15 * 0.25)
+    assert np.allclose(som.labels[0], winner * target[0])
+    assert np.allclose(som.labels[[1, 7]], neighbour * target[0])
+
+
+def test_a_shrinking_neighbourhood_keeps_a_sharp_correction_that_a_held_one_smooths():
+    """Why the neighbourhood must shrink: 36 calibration directions of a correction with a
+    bump about two nodes wide (a start that slips in a few directions only); the held weight
+    pulls each label toward its neighbours' samples to the end and flattens it. Mean errors at
+    the calibration directions and half-way between them (measured: 0.0056 and 0.0082
+    shrinking, 0.0146 and 0.0164 held)."""
+    phi = np.arange(36) * (2 * np.pi / 36)
+    between = phi + np.pi / 36
+
+    def correction(angle: np.ndarray) -> np.ndarray:
+        bump = 0.3 * np.exp(-0.5 * (ring_difference(angle, 1.0) / 0.25) ** 2)
+        return _known_factors(angle) + bump[..., None]
+
+    errors = {}
+    for shrink in (True, False):
+        som = KohonenMap1D(32, shrink_neighbourhood=shrink).fit(
+            phi, correction(phi), np.random.default_rng(3))
+        errors[shrink] = np.array([np.abs(som.factors(a) - correction(a)).mean()
+                                   for a in (phi, between)])
+    assert np.all(errors[True] < 0.6 * errors[False]), errors
+
+
 def test_the_map_reproduces_a_smooth_function_better_with_more_nodes():
     rng = np.random.default_rng(1)
     phi = rng.uniform(0, 2 * np.pi, 240)

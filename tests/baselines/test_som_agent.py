@@ -20,7 +20,11 @@ from mavsoccer.baselines.som import (
     calibrate_drive,
     fit_body_velocity,
 )
-from mavsoccer.baselines.som_calibration import CalibrationRun, _circle_measurement
+from mavsoccer.baselines.som_calibration import (
+    CalibrationRun,
+    _circle_measurement,
+    _steady_measurement,
+)
 from mavsoccer.envs.soccer.drive import RobotConfig
 
 
@@ -129,16 +133,32 @@ def test_circle_measurement_of_a_known_track():
         _circle_measurement(times, poses, 0.0, 5.0, delay)
 
 
-def test_circle_calibration_loop_converges_on_a_robot_with_a_repeatable_start(monkeypatch):
-    """A model robot (in place of the env's runs): its steady motion turns the command by a
-    drift b and rotates at the command's omega plus a bias w0, which turns the chord by
-    omega x lever; its start adds c0 to the chord, and the chord turns k times as far as the
-    command (the start's transient changes with the direction). The chapter's two stages,
-    corrected together with the coupling and the secant estimate of k, cancel the rotation
-    and the chord in two steps (the model is linear); without the secant the chord is still
-    off by c0 (1 - k)^2 after them."""
-    b, w0, c0, k, lever, speed = math.radians(4.0), 0.08, math.radians(-2.0), 1.6, 0.8, 0.75
-    seen = []
+def test_steady_measurement_sees_the_travel_direction_without_the_starts_slip():
+    """A track that slips sideways at the start (0.2 s at 60 deg) and then drives straight at
+    7 deg, commanded 30 deg: the steady error is -23 deg exactly, the lever the mean time of
+    the captures after the command; the chord to the circle also holds the slip."""
+    times = np.arange(0.0, 3.0, 1 / 30)
+    delay, speed = 0.1, 0.75
+    slip, steady = math.radians(60.0), math.radians(7.0)
+    in_slip = np.clip(times - delay, 0.0, 0.2) * speed
+    after = np.maximum(times - delay - 0.2, 0.0) * speed
+    poses = np.stack([in_slip * math.cos(slip) + after * math.cos(steady),
+                      in_slip * math.sin(slip) + after * math.sin(steady),
+                      np.zeros_like(times)], axis=1)
+    at_speed = times >= 0.6
+    error, lever = _steady_measurement(times[at_speed], poses[at_speed], math.radians(30.0),
+                                       delay)
+    assert math.degrees(error) == pytest.approx(-23.0, abs=1e-9)
+    assert lever == pytest.approx(np.mean(times[at_speed]) - delay)
+    chord, _ = _circle_measurement(times, poses, math.radians(30.0), 1.0, delay)
+    assert math.degrees(chord) > -23.0 + 5.0  # the slip turns the chord toward 60 deg
+
+
+def _model_robot(b: float, w0: float, chord, lever: float, steady_lever: float = math.nan):
+    """A model robot in place of the env's runs (``drive_and_measure``): its steady motion turns
+    the command by a drift ``b`` and rotates at the command's omega plus a bias ``w0``; the
+    chord error is ``chord(aim_error, rate)`` with its ``lever``, the steady direction's error
+    the drift plus the rotation's turn, rate x ``steady_lever``."""
 
     def model_run(env, command, direction_body, run_speed, seed):
         aim_error = math.remainder(math.atan2(command[1], command[0]) - direction_body,
@@ -147,9 +167,39 @@ def test_circle_calibration_loop_converges_on_a_robot_with_a_repeatable_start(mo
         aim = direction_body + aim_error + b
         body = np.append(math.hypot(*command[:2]) * np.array([math.cos(aim), math.sin(aim)]),
                          rate)
-        seen.append(command.copy())
-        return CalibrationRun(body, k * aim_error + c0 + rate * lever, 1.0, lever)
+        return CalibrationRun(body, chord(aim_error, rate), 1.0, lever,
+                              aim_error + b + rate * steady_lever, steady_lever)
 
+    return model_run
+
+
+def test_steady_calibration_loop_cancels_the_steady_direction_of_a_model_robot(monkeypatch):
+    """The model robot, measured by its steady direction: the drift b plus the rotation's turn
+    omega x lever (the start's c0, in the chord, is not in it). Corrected by the steady
+    measure, the rotation and the steady direction cancel in two steps."""
+    b, w0, c0, speed = math.radians(4.0), 0.08, math.radians(-2.0), 0.75
+    model_run = _model_robot(b, w0, lambda aim, rate: aim + b + c0 + rate * 0.8, 0.8, 1.7)
+    monkeypatch.setattr(som_calibration, "drive_and_measure", model_run)
+    env = SimpleNamespace(unwrapped=SimpleNamespace(speed_range=(0.5, 1.0)))
+    calibration = som_calibration.calibrate_drive(env, n_directions=3, speed=speed,
+                                                  iterations=3, measure="steady")
+    errors = np.abs(calibration.steady_errors)
+    assert errors[0].min() > math.radians(3.0)
+    assert np.all(errors[2] < 1e-9), np.degrees(errors)
+    assert calibration.measure == "steady"
+    # The chord is not what it aims: the start's -2 deg stays in it.
+    assert np.allclose(np.degrees(calibration.circle_errors[2]), -2.0, atol=1e-6)
+
+
+def test_circle_calibration_loop_converges_on_a_robot_with_a_repeatable_start(monkeypatch):
+    """The model robot (``_model_robot``), its rotation turning the chord by omega x lever;
+    its start adds c0 to the chord, and the chord turns k times as far as the
+    command (the start's transient changes with the direction). The chapter's two stages,
+    corrected together with the coupling and the secant estimate of k, cancel the rotation
+    and the chord in two steps (the model is linear); without the secant the chord is still
+    off by c0 (1 - k)^2 after them."""
+    b, w0, c0, k, lever, speed = math.radians(4.0), 0.08, math.radians(-2.0), 1.6, 0.8, 0.75
+    model_run = _model_robot(b, w0, lambda aim, rate: k * aim + c0 + rate * lever, lever)
     monkeypatch.setattr(som_calibration, "drive_and_measure", model_run)
     env = SimpleNamespace(unwrapped=SimpleNamespace(speed_range=(0.5, 1.0)))
     calibration = som_calibration.calibrate_drive(env, n_directions=3, speed=speed,
