@@ -273,10 +273,10 @@ def _corrected(command: np.ndarray, run: CalibrationRun, desired: np.ndarray, me
                sensitivity: float = 1.0, omega_gain: float = 1.0
                ) -> tuple[np.ndarray, float, float]:
     """The next command for one direction after ``run`` (see the module docstring), the turn of
-    its translation (rad) and how far its rotation change should turn the chord (rad; both 0
-    for ``"body"``). ``sensitivity``: radians the chord turns per radian the command turns
-    (``calibrate_drive`` estimates it per direction); ``omega_gain``: the share of the measured
-    rotation rate that is cancelled."""
+    its translation (rad) and how far its rotation change should turn what it aims (rad; both
+    0 for ``"body"``). ``sensitivity``: radians the aimed chord or steady direction turns per
+    radian the command turns (``calibrate_drive`` estimates it per direction);
+    ``omega_gain``: the share of the measured rotation rate that is cancelled."""
     if measure == "body":
         # The nominal kinematics are the identity on body velocities: the error corrects it.
         return command + (desired - run.body), 0.0, 0.0
@@ -308,7 +308,8 @@ def calibrate_drive(env: Any, n_directions: int = 36, speed: float | None = None
     speed range. The circle correction assumes at first that the chord turns as the command
     does; after a correction of at least ``SECANT_MIN_STEP_RAD`` it uses the measured ratio
     (a secant step, per direction): on robot 21 the chord turned 1.4-1.8 times as far as the
-    command, so fixed steps overshot and alternated in sign (2.8, -2.3, 1.0, -0.6 deg)."""
+    command, so fixed steps overshot and alternated in sign (2.8, -2.3, 1.0, -0.6 deg). The
+    steady correction uses the same secant on its own error."""
     if n_directions < 1 or iterations < 1:
         raise ValueError("n_directions and iterations must be >= 1")
     if measure not in MEASURES:
