@@ -124,11 +124,14 @@ class ResidualSpec:
         return self.decides == "run"
 
     def built_on(self, algo: str) -> str:
+        base = self.base
+        if self.base_kwargs:  # a base other than the baseline's defaults says which
+            base += " with " + ", ".join(f"{key}={value!r}" for key, value in self.base_kwargs)
         if self.acts_on == "gains":
-            return f"{algo} {'gains per run' if self.per_run else 'gain schedule'} on {self.base}"
+            return f"{algo} {'gains per run' if self.per_run else 'gain schedule'} on {base}"
         if self.per_run:
-            return f"{algo} residual per run on {self.base}"
-        return f"{algo} residual on {self.base}"
+            return f"{algo} residual per run on {base}"
+        return f"{algo} residual on {base}"
 
 
 def mav_cross_track_shaping(env: Any, info: dict[str, Any]) -> float:
@@ -262,12 +265,13 @@ HYBRIDS: dict[str, ResidualSpec] = {
         # held: the map drives open loop, so the drift it leaves is a fixed function of the
         # run's task, and the policy learns that function (a contextual bandit) instead of a
         # per-frame correction whose exploration noise the robot's inertia averages away. On
-        # 12 validation runs the best constant (vx, vy) correction, found by a simplex search
-        # on each run's drift, cuts the map's 0.59 deg to 0.07 deg: the room there is. The turn
-        # is left to the map (zero scale). Trained with SAC (sac_hybrids.yml).
+        # 12 validation runs (3000-3011) the best constant (vx, vy) correction, found by a
+        # simplex search on each run's drift, cuts the map's 0.35 deg to 0.07 deg: the room
+        # there is (0.59 to 0.07 deg on the previous map, the chord calibration with a held
+        # neighbourhood). The turn is left to the map (zero scale). Trained with SAC on the
+        # current map (sac_hybrids.yml).
         ResidualSpec("run_residual_som", OMNI_DRIVE, "som", (0.03, 0.03, 0.0),
                      shaping="drive_drift", shaping_weight=10.0, decides="run",
-                     base_kwargs=SOM_TRAINED_ON,
                      description="SAC residual on the Kohonen map's command, chosen per run"),
         # The odometry-predicted go-to controller (Pruter et al. 2007, Sect. 4.1), its velocity
         # command turned by at most 0.15 rad and stretched by 0.4-1.6x, its omega by 0.5-1.5x

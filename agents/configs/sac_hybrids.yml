@@ -12,11 +12,14 @@
 # replay buffer, which reuses every 3 s run many times; PPO with the same one-step episodes
 # (8 envs, 64-step rollouts, lr 1e-3) got worse than the map over 10k runs on 50 validation
 # seeds (mean drift 0.75 deg against 0.61), while SAC was ahead after 6k (0.42 deg).
-# This recipe, 30k runs (24 min a seed, two seeds sharing the two cores, then the third beside
-# another run), on 50 validation seeds (3000-3049) against som's mean 0.61 / IQM 0.45 deg:
-# seeds 0, 1, 2 mean 0.320, 0.323, 0.311 deg (IQM 0.230, 0.236, 0.236), paired mean -0.288
-# [-0.406, -0.181], -0.285 [-0.396, -0.178], -0.297 [-0.424, -0.187]. Shipped as
-# sac-run_residual_som-OmniDrive.
+# This recipe, 30k runs, on the previous map (the chord calibration with the neighbourhood held;
+# 24 min a seed), on 50 validation seeds (3000-3049) against that map's mean 0.61 / IQM 0.45 deg:
+# seeds 0, 1, 2 mean 0.320, 0.323, 0.311 deg, paired mean -0.288 [-0.406, -0.181], -0.285
+# [-0.396, -0.178], -0.297 [-0.424, -0.187]. Retrained on the current map (the steady
+# calibration, a shrinking neighbourhood; 32, 32, 30 min a seed, three runs sharing the two
+# cores), against its mean 0.368 / IQM 0.267 deg: seeds 0, 1, 2 mean 0.289, 0.308, 0.299 deg
+# (IQM 0.212, 0.243, 0.241), paired mean -0.079 +- 0.050, -0.060 +- 0.051, -0.069 +- 0.054
+# (95 % normal intervals). Shipped as sac-run_residual_som-OmniDrive.
 mavsoccer/OmniDrive-v0:
   n_timesteps: !!float 3e4
   policy: MlpPolicy

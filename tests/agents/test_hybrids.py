@@ -366,6 +366,8 @@ def test_a_hybrid_builds_its_base_with_the_settings_it_was_trained_on():
         env.close()
     assert HYBRIDS["residual_som"].base_kwargs == SOM_TRAINED_ON
     assert dict(SOM_TRAINED_ON) == {"measure": "circle", "shrink_neighbourhood": False}
+    assert HYBRIDS["residual_som"].built_on("ppo") == (
+        "ppo residual on som with measure='circle', shrink_neighbourhood=False")
 
 
 NAVIGATE = "mavsoccer/OmniNavigate-v0"

@@ -1,5 +1,5 @@
 # RL Zoo3 sac.yml entry of this run (from agents/configs/sac_hybrids.yml); protocol.yml keys: {"eval_freq": 10000, "eval_episodes": 10, "hybrid": "run_residual_som"}
-# run: {"budget_timesteps": 30000, "timesteps": 30000, "wall_time_s": 1444.7, "stages": 1, "wall_time_per_stage_s": [1444.7], "command": "mavsoccer train OmniDrive-v0 --algo sac --hybrid run_residual_som --config agents/configs/sac_hybrids.yml --seed 0 --runs-dir /work/runs --checkpoint-every 5000 --no-progress"}
+# run: {"budget_timesteps": 30000, "timesteps": 30000, "wall_time_s": 1899.3, "stages": 1, "wall_time_per_stage_s": [1899.3], "command": "mavsoccer train OmniDrive-v0 --algo sac --hybrid run_residual_som --config agents/configs/sac_hybrids.yml --seed 0 --runs-dir /work/runs2 --checkpoint-every 5000 --no-progress"}
 mavsoccer/OmniDrive-v0:
   n_timesteps: 30000
   policy: MlpPolicy
