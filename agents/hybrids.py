@@ -233,9 +233,10 @@ _SHAPING: dict[str, Callable[[], Callable[[Any, dict[str, Any]], float]]] = {
 }
 
 MAV = MAV_WAYPOINT
-# The Kohonen map both som hybrids were trained on: the chord calibration and a neighbourhood
-# held at 0.5 (the som baseline's defaults until they changed to the steady calibration and a
-# shrinking neighbourhood, baselines/som.py); their residuals correct that map's drift.
+# The Kohonen map residual_som was trained on: the chord calibration and a neighbourhood held
+# at 0.5 (the som baseline's defaults until they changed to the steady calibration and a
+# shrinking neighbourhood, baselines/som.py); its residual corrects that map's drift.
+# (run_residual_som was retrained on the current defaults.)
 SOM_TRAINED_ON = (("measure", "circle"), ("shrink_neighbourhood", False))
 
 HYBRIDS: dict[str, ResidualSpec] = {
@@ -508,6 +509,7 @@ class ResidualAgent:
         self._held = None
 
     def act(self, observation: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        # The base acts every frame (``observe`` asks it), also while a run's choice is held.
         policy_observation = self.core.observe(observation, info)
         if self._held is not None:
             return self.core.action(self._held)
