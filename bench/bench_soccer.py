@@ -16,17 +16,24 @@ to one core.
 
 Keys: ``soccer5v5_steps_per_s`` and ``soccer5v5_sim_seconds_per_s`` (ours, median block),
 ``rsoccer5v5_sim_seconds_per_s`` (the peer, median block), ``soccer5v5_ratio_to_rsoccer`` (paired
-median); ``omnidrive_steps_per_s``, ``omnigoto_steps_per_s``, ``omninavigate_steps_per_s``,
+median); ``soccer5v5_world_share``, the fraction of a 5v5 block's wall time spent inside the
+world's ``run_frame`` (pybullet, the drive, the kicker and their bookkeeping; the rest is the env
+layer: action checks, command line, camera, encoders, referee, rewards, observations, infos),
+and ``soccer5v5_ratio_to_rsoccer_world_only``, the paired median of the ratio the same blocks
+would give if that rest cost nothing (ours / share / peer): the most that any speed-up of the
+env layer could reach.
+
+``omnidrive_steps_per_s``, ``omnigoto_steps_per_s``, ``omninavigate_steps_per_s``,
 ``omnisoccer5v5_gym_steps_per_s``, ``parallel5v5_steps_per_s`` (the PettingZoo game again, in
-the blocks paired with the old code's) and ``single_robot_steps_per_s`` (the slower of OmniDrive
-and OmniGoTo); with an old checkout, ``*_old_steps_per_s`` and ``*_speedup`` (paired medians) and
-``single_robot_speedup`` (the smaller of OmniDrive's and OmniGoTo's); ``soccer_env_compile_s``, a
-fresh process's first 5v5 game (import, build, reset, one step) with an empty numba cache (the
-drive and the frame kernels compile, once per machine), and ``soccer_env_cached_first_step_s``
-the same with the cache filled; ``*_speedup_cpu``, the
-same pairs' ratio of steps per CPU second of the worker process (on a machine shared with other
-work the wall clock also counts the time the worker waits for the core; CPU time counts less
-of it).
+the blocks paired with the old code's) and ``single_robot_steps_per_s`` (the slower of
+OmniDrive and OmniGoTo); with an old checkout, ``*_old_steps_per_s`` and ``*_speedup`` (paired
+medians) and ``single_robot_speedup`` (the smaller of OmniDrive's and OmniGoTo's);
+``*_speedup_cpu``, the same pairs' ratio of steps per CPU second of the worker process (on a
+machine shared with other work the wall clock also counts the time the worker waits for the
+core; CPU time counts less of it). ``soccer_env_compile_s``, a fresh process's first 5v5 game
+(import, build, reset, one step) with an empty numba cache (the drive and the frame kernels
+compile, once per machine), and ``soccer_env_cached_first_step_s`` the same with the cache
+filled.
 
 The old code: a checkout of it, e.g. ``git worktree add /tmp/mavsoccer-0b16a48 0b16a48``, named
 by ``MAVSOCCER_BENCH_OLD_TREE`` (default that path); skipped, with a note, when absent. The peer:
@@ -71,6 +78,7 @@ class Worker:
             stderr=subprocess.DEVNULL, text=True, env=env, cwd=tempfile.gettempdir())
         self.first_call: dict[str, float] = {}
         self.cpu: float = float("nan")  # the last block's steps per CPU second
+        self.world_share: float = float("nan")  # the last 5v5 block's share in the world
 
     def rate(self, name: str, steps: int) -> float:
         self.process.stdin.write(f"{name} {steps}\n")
@@ -82,6 +90,7 @@ class Worker:
         if "first_call_s" in reply:
             self.first_call[name] = reply["first_call_s"]
         self.cpu = float(reply["cpu"])
+        self.world_share = float(reply.get("world_share", "nan"))
         return float(reply["wall"])
 
     def close(self) -> None:
@@ -140,19 +149,24 @@ def run(quick: bool = False) -> dict[str, float | str]:
     try:
         # The 5v5 game against the peer, alternating.
         have_peer = PEER_PYTHON.exists() and PEER_RATES.exists()
-        ours, theirs = [], []
+        ours, theirs, shares = [], [], []
         for _ in range(blocks):
             ours.append(new.rate("parallel", steps) * FRAME_S)
+            shares.append(new.world_share)
             if have_peer:
                 peer = _peer_rate(peer_seconds)
                 if peer is not None:
                     theirs.append(peer)
         results["soccer5v5_sim_seconds_per_s"] = float(np.median(ours))
         results["soccer5v5_steps_per_s"] = float(np.median(ours)) / FRAME_S
+        results["soccer5v5_world_share"] = float(np.median(shares))
         if theirs and len(theirs) == len(ours):
             results["rsoccer5v5_sim_seconds_per_s"] = float(np.median(theirs))
             results["soccer5v5_ratio_to_rsoccer"] = float(np.median(np.array(ours)
                                                                     / np.array(theirs)))
+            # The bound: the same blocks with everything outside the world free.
+            results["soccer5v5_ratio_to_rsoccer_world_only"] = float(np.median(
+                np.array(ours) / np.array(shares) / np.array(theirs)))
         else:
             results["soccer5v5_ratio_to_rsoccer_note"] = (
                 f"skipped: no peer venv at {PEER_PYTHON} or no {PEER_RATES}")

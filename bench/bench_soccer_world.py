@@ -45,14 +45,13 @@ substeps), about 2-4 % of this game's, where the robots crowd the ball; the floo
 substep (it replays the velocities of free ones too), with the same keyword calls as the world.
 
 Where the time goes. The world makes fewer pybullet calls per substep than the floor (10
-velocity writes, the step, one contact query, about 3 robots pushed by a contact read back and
-the ball unless it lay still, against the floor's 30 reads and writes); its own work is one
-compiled drive step for the team (traction.py), a second for the poses, and the Python of the
-kicker, the dribbler and the contact bookkeeping. The rest of the ratio is in
-``stepSimulation`` itself, which costs the world more than the floor (see the ball-replayed
-floor above). On a shared machine both times grow with the load, the world's more: read the
-paired median with the best-of ratio.
-"""
+velocity writes, the step, and read back the robots near another body or a wall, about 4 of 10,
+and the ball unless it lay still, against the floor's 30 reads and writes); its own work is one
+compiled drive step for the team (traction.py), one for which bodies are near
+(``traction.near_bodies``), one for the poses, and the Python of the kicker and the dribbler.
+The rest of the ratio is in ``stepSimulation`` itself, which costs the world more than the floor
+(see the ball-replayed floor above). On a shared machine both times grow with the load, the
+world's more: read the paired median with the best-of ratio. """
 
 from __future__ import annotations
 

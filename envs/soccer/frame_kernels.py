@@ -2,19 +2,22 @@
 once per machine on first use, then loaded from the cache; nothing compiles at import).
 
 One agent step runs, besides the physics, a handful of small array computations over every
-robot: the command line (``latency.CommandLine``: send the frame's commands with their radio
-jitter, find the command acting at each substep), the camera (``vision.Camera``: noisy
-measurement, velocity from the last detection, dropouts), the wheel encoders, the 5v5
-observation table (``observation.SoccerObservation``) and a single-robot task's observation.
-As numpy calls each costs a few microseconds of call overhead for a few dozen numbers; here
-each is one plain loop, called once per frame by ``game.SoccerGame`` and the envs.
+robot: the actions' check and clip, their map to command rows (``game.SoccerGame``), the command
+line (``latency.CommandLine``: send the frame's commands with their radio jitter, find the
+command acting at each substep), the camera (``vision.Camera``: noisy measurement, velocity from
+the last detection, dropouts), the wheel encoders, the 5v5 observation table
+(``observation.SoccerObservation``) and a single-robot task's observation. As numpy calls each
+costs a few microseconds of call overhead for a few dozen numbers; here each is one plain loop,
+called once per frame by ``game.SoccerGame`` and the envs.
 
 The kernels compute exactly what the straightforward numpy evaluation computes, operation for
 operation (the same IEEE additions, products and quotients in the same order, no fused
 multiply-add, Python's float modulo for angle wrapping), so trajectories are bit for bit those
-of the numpy code they replaced; the random numbers are drawn by the caller from the env's
-generator, in the model's order, and passed in. Transcendental functions (sin, cos, atan2) stay
-with numpy, whose SIMD versions may differ from the C library's in the last bit.
+of the numpy code they replaced (except ``action_rows``: it sums the action-to-row product term
+by term in index order, where numpy's matrix product, which it replaced, goes through BLAS and
+may round a sum differently in the last bit); the random numbers are drawn by the caller from
+the env's generator, in the model's order, and passed in. Transcendental functions (sin, cos,
+atan2) stay with numpy, whose SIMD versions may differ from the C library's in the last bit.
 ``tests/envs/soccer/test_frame_kernels.py`` compares every kernel with a numpy evaluation on
 random inputs.
 """
@@ -30,8 +33,11 @@ __all__ = [
     "JITTER_DRAWN",
     "JITTER_FIXED",
     "JITTER_MEAN",
+    "action_frame",
+    "action_rows",
     "ball_clear",
     "camera_frame",
+    "clip_actions",
     "command_frame",
     "encoder_speeds",
     "near_requests",
@@ -62,18 +68,47 @@ def wrap(angle: float) -> float:  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def command_frame(buf, eff, issue, rows, frame, substeps, mode, fixed_delay, uniforms,
-                  delay_sub, jitter_sub, clip_wheels, wheel_max, setpoints, kick,
-                  dribble):  # pragma: no cover - compiled
-    """``CommandLine.push`` then ``schedule`` for frame ``frame``, and the acting rows split up.
+def clip_actions(actions, out):  # pragma: no cover - compiled
+    """Copy ``actions`` (n, d) into ``out`` (n, d), each value clipped to [-1, 1]; returns
+    False (``out`` untouched) if any value is not finite."""
+    n, d = actions.shape
+    for r in range(n):
+        for c in range(d):
+            if not math.isfinite(actions[r, c]):
+                return False
+    for r in range(n):
+        for c in range(d):
+            out[r, c] = min(max(actions[r, c], -1.0), 1.0)
+    return True
 
-    ``buf`` (cap, n, width) the ring of commands, ``eff`` (cap, n) their arrival substeps,
-    ``issue`` (cap,) their frames; ``rows`` (n, width) this frame's commands; ``uniforms`` (n,)
-    the jitter draws in [0, 1) (``mode == JITTER_DRAWN``). Writes the wheel set-points acting at
-    each of the frame's ``substeps`` substeps into ``setpoints`` (S, n, 3), clipped to
-    +-``wheel_max`` if ``clip_wheels``, the kick speeds into ``kick`` (S, n) and the dribblers
-    into ``dribble`` (S, n, bool). Returns whether any kick speed or dribble value is above 0.
-    """
+
+@njit(cache=True)
+def action_rows(actions, row_map, rows):  # pragma: no cover - compiled
+    """Command-line rows (n, width) from normalised actions (n, 5) (``game.SoccerGame``): each
+    row is the action times the constant ``row_map`` (5, width), summed in index order; the body
+    velocity and wheel set-point columns from the action with its (vx, vy) norm clipped to 1;
+    negative kick speeds to 0."""
+    n, k = actions.shape
+    width = row_map.shape[1]
+    for r in range(n):
+        norm = math.hypot(actions[r, 0], actions[r, 1])
+        shrink = 1.0 / max(norm, 1.0)
+        for c in range(width):
+            total = 0.0
+            for j in range(k):
+                value = actions[r, j]
+                if j < 2 and BODY <= c < KICK:
+                    value *= shrink
+                total = total + value * row_map[j, c] if j else value * row_map[j, c]
+            rows[r, c] = total
+        rows[r, KICK] = max(rows[r, KICK], 0.0)
+
+
+@njit(cache=True)
+def _push_and_schedule(buf, eff, issue, frame, substeps, mode, fixed_delay, uniforms,
+                       delay_sub, jitter_sub, clip_wheels, wheel_max, setpoints, kick,
+                       dribble):  # pragma: no cover - compiled
+    """``command_frame`` once the frame's rows are in ``buf[frame % cap]``."""
     cap, n = buf.shape[0], buf.shape[1]
     slot = frame % cap
     previous = (frame - 1) % cap
@@ -91,7 +126,6 @@ def command_frame(buf, eff, issue, rows, frame, substeps, mode, fixed_delay, uni
             arrival += base
             arrival = max(arrival, eff[previous, r])
         eff[slot, r] = arrival
-    buf[slot] = rows
     issue[slot] = frame
     # Schedule: at substep t a robot's commands that have arrived are its oldest ones in the ring
     # (arrivals grow with the issue), so the acting one is the newest of those.
@@ -114,6 +148,37 @@ def command_frame(buf, eff, issue, rows, frame, substeps, mode, fixed_delay, uni
             if row[KICK] > 0.0 or row[DRIBBLE] > 0.0:
                 requested = True
     return requested
+
+
+@njit(cache=True)
+def command_frame(buf, eff, issue, rows, frame, substeps, mode, fixed_delay, uniforms,
+                  delay_sub, jitter_sub, clip_wheels, wheel_max, setpoints, kick,
+                  dribble):  # pragma: no cover - compiled
+    """``CommandLine.push`` then ``schedule`` for frame ``frame``, and the acting rows split up.
+
+    ``buf`` (cap, n, width) the ring of commands, ``eff`` (cap, n) their arrival substeps,
+    ``issue`` (cap,) their frames; ``rows`` (n, width) this frame's commands; ``uniforms`` (n,)
+    the jitter draws in [0, 1) (``mode == JITTER_DRAWN``). Writes the wheel set-points acting at
+    each of the frame's ``substeps`` substeps into ``setpoints`` (S, n, 3), clipped to
+    +-``wheel_max`` if ``clip_wheels``, the kick speeds into ``kick`` (S, n) and the dribblers
+    into ``dribble`` (S, n, bool). Returns whether any kick speed or dribble value is above 0.
+    """
+    buf[frame % buf.shape[0]] = rows
+    return _push_and_schedule(buf, eff, issue, frame, substeps, mode, fixed_delay, uniforms,
+                              delay_sub, jitter_sub, clip_wheels, wheel_max, setpoints, kick,
+                              dribble)
+
+
+@njit(cache=True)
+def action_frame(buf, eff, issue, actions, row_map, frame, substeps, mode, fixed_delay,
+                 uniforms, delay_sub, jitter_sub, clip_wheels, wheel_max, setpoints, kick,
+                 dribble):  # pragma: no cover - compiled
+    """``command_frame`` for the rows ``action_rows(actions, row_map)``, written straight into
+    the ring."""
+    action_rows(actions, row_map, buf[frame % buf.shape[0]])
+    return _push_and_schedule(buf, eff, issue, frame, substeps, mode, fixed_delay, uniforms,
+                              delay_sub, jitter_sub, clip_wheels, wheel_max, setpoints, kick,
+                              dribble)
 
 
 @njit(cache=True)
@@ -236,8 +301,8 @@ OBS_BOUND = 2.0  # observation.OBS_BOUND
 
 
 @njit(cache=True)
-def observation_frame(state, sin, cos, wheel_speeds, history, time_left, parts, scale, table,
-                      index, out):  # pragma: no cover - compiled
+def observation_frame(state, sin, cos, wheel_speeds, buf, frame, time_left, parts, scale,
+                      table, index, out):  # pragma: no cover - compiled
     """``SoccerObservation.build``: every value any robot sees, once per team view, into
     ``table`` (2, size) (row 0 blue's view, row 1 yellow's: the world turned by pi), clipped
     to +-OBS_BOUND, then each robot's observation gathered from it, ``out[i, j] =
@@ -245,9 +310,12 @@ def observation_frame(state, sin, cos, wheel_speeds, history, time_left, parts, 
 
     ``state`` (n + 1, 7) the camera report (robots, then the ball: x, y, heading, vx, vy,
     omega, age), ``sin``/``cos`` (n,) of the robots' reported headings, ``wheel_speeds`` (n, 3)
-    rad/s, ``history`` (H, n, >= 3) normalised actions oldest first, ``time_left`` in [0, 1].
+    rad/s, ``buf`` (cap, n, >= 3) the command line's ring (``CommandLine.ring``), whose H
+    newest commands before frame ``frame`` give the normalised actions (columns 0-2), oldest
+    first (the ring's slot frame mod cap is the oldest), ``time_left`` in [0, 1].
     """
     n = sin.shape[0]
+    cap = buf.shape[0]
     pose, age, enc = parts[POSE_PART], parts[AGE_PART], parts[ENC_PART]
     hist, local, frames = parts[HIST_PART], parts[LOCAL_PART], parts[HISTORY]
     ball_x, ball_y = state[n, 0], state[n, 1]
@@ -272,10 +340,11 @@ def observation_frame(state, sin, cos, wheel_speeds, history, time_left, parts, 
             table[0, enc + 3 * k + i] = value
             table[1, enc + 3 * k + i] = value
         for h in range(frames):
+            slot = (frame + cap - frames + h) % cap
             for a in range(3):
                 column = hist + 3 * (frames * k + h) + a
-                table[0, column] = history[h, k, a]
-                table[1, column] = history[h, k, a]
+                table[0, column] = buf[slot, k, a]
+                table[1, column] = buf[slot, k, a]
         # The ball relative to the robot, in the robot's frame (the same in both views).
         dx, dy = ball_x - state[k, 0], ball_y - state[k, 1]
         first = cos[k] * dx + sin[k] * dy

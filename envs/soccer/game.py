@@ -56,7 +56,6 @@ ACTION_DIM = 5
 _BODY, _WHEELS, _KICK, _DRIBBLE = slice(5, 8), slice(8, 11), 11, 12
 ROW_WIDTH = 13
 MAX_KICK_SPEED = 6.5  # m/s, SSL rules: robots must not kick faster
-_max_reduce = np.maximum.reduce
 _DEFAULT_REFEREE = RefereeConfig()
 
 
@@ -201,7 +200,6 @@ class SoccerGame:
         self._clip_wheels = reach * (1.0 + 1e-9) >= self._wheel_max
         self._tick_to_rad = 2.0 * math.pi / float(robot.encoder_ticks_per_rev)
         self.encoder_speeds = np.zeros((self.n, 3))
-        self._zeros = np.zeros(self.n)
         self._tick_speed = self._tick_to_rad / self.frame_dt
         self._prev_ticks = np.zeros((self.n, 3), dtype=np.int64)
         self.rng: np.random.Generator = np.random.default_rng(0)
@@ -255,18 +253,14 @@ class SoccerGame:
 
     # ------------------------------------------------------------------ actions
     def _command_rows(self, actions: np.ndarray) -> np.ndarray:
-        """(n, ROW_WIDTH) command-line rows for normalised actions (n, 5): one product with the
-        constant map (action -> action, body velocity, wheel set-points, kick, dribble), the
-        (vx, vy) norm clipped to max_speed, negative kicks to 0."""
-        rows = actions @ self._row_map
-        norm = np.hypot(actions[:, 0], actions[:, 1])
-        if _max_reduce(norm) > 1.0:
-            shrink = 1.0 / np.maximum(norm, 1.0)
-            clipped = actions.copy()
-            clipped[:, 0:2] *= shrink[:, None]
-            rows[:, 5:11] = (clipped @ self._row_map)[:, 5:11]
-        kick = rows[:, _KICK]
-        np.maximum(kick, self._zeros, out=kick)
+        """(n, ROW_WIDTH) command-line rows for normalised actions (n, 5)
+        (``frame_kernels.action_rows``: the product with the constant map action -> action,
+        body velocity, wheel set-points, kick, dribble; the (vx, vy) norm clipped to max_speed,
+        negative kicks to 0). ``step`` makes them inside the command line's send."""
+        from mavsoccer.envs.soccer.frame_kernels import action_rows
+
+        rows = np.empty((actions.shape[0], ROW_WIDTH))
+        action_rows(np.ascontiguousarray(actions, dtype=np.float64), self._row_map, rows)
         return rows
 
     def step(self, actions: np.ndarray) -> int:
@@ -277,7 +271,7 @@ class SoccerGame:
         # wheel set-points only where this robot's commands could exceed its wheels' top speed
         # (kicks are within [0, kick_max_speed] by the map).
         setpoints, kick, dribble, requested = line.send(
-            self._command_rows(actions), self.rng, self._wheel_max if self._clip_wheels else None)
+            actions, self.rng, self._wheel_max if self._clip_wheels else None, self._row_map)
         if requested:
             world.run_frame(setpoints, kick, dribble)
         else:

@@ -223,16 +223,20 @@ class CommandLine:
         self._issue[slot] = k
 
     def send(
-        self, commands: np.ndarray, rng: np.random.Generator | None, wheel_max: float | None
+        self, commands: np.ndarray, rng: np.random.Generator | None, wheel_max: float | None,
+        row_map: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
         """``push(commands, rng)`` then ``schedule()``, compiled (``frame_kernels.
         command_frame``), for rows laid out as ``game.py``'s: returns the acting wheel
         set-points (S, n, 3) (clipped to +-``wheel_max`` unless it is None), kick speeds (S, n)
-        and dribblers (S, n) (new arrays), and whether any kick or dribble value is above 0."""
+        and dribblers (S, n) (new arrays), and whether any kick or dribble value is above 0.
+        With ``row_map``, ``commands`` are the game's normalised actions (n, 5) and the rows
+        sent are ``frame_kernels.action_rows(commands, row_map)``, made in the same call."""
         from mavsoccer.envs.soccer.frame_kernels import (
             JITTER_DRAWN,
             JITTER_FIXED,
             JITTER_MEAN,
+            action_frame,
             command_frame,
         )
 
@@ -246,10 +250,17 @@ class CommandLine:
         setpoints = np.empty((s, n, 3))
         kick = np.empty((s, n))
         dribble = np.empty((s, n), dtype=bool)
-        requested = command_frame(
-            self._buf, self._eff, self._issue, commands, self.frame, s, mode, fixed,
-            self._uniform, self._delay_sub, self._jitter_sub, wheel_max is not None,
-            0.0 if wheel_max is None else wheel_max, setpoints, kick, dribble)
+        clip, top = wheel_max is not None, 0.0 if wheel_max is None else wheel_max
+        if row_map is None:
+            requested = command_frame(
+                self._buf, self._eff, self._issue, commands, self.frame, s, mode, fixed,
+                self._uniform, self._delay_sub, self._jitter_sub, clip, top, setpoints, kick,
+                dribble)
+        else:
+            requested = action_frame(
+                self._buf, self._eff, self._issue, commands, row_map, self.frame, s, mode,
+                fixed, self._uniform, self._delay_sub, self._jitter_sub, clip, top, setpoints,
+                kick, dribble)
         return setpoints, kick, dribble, requested
 
     def schedule(self) -> np.ndarray:

@@ -220,17 +220,24 @@ class SoccerObservation:
         self._sin, self._cos = np.empty(n), np.empty(n)
 
     def build_compiled(
-        self, state: np.ndarray, wheel_speeds: np.ndarray, history: np.ndarray, time_left: float
+        self, state: np.ndarray, wheel_speeds: np.ndarray, ring: np.ndarray, frame: int,
+        time_left: float,
     ) -> np.ndarray:
-        """``build`` from a camera report's ``state`` (n + 1, 7) (``VisionReport.state``),
-        compiled (``frame_kernels.observation_frame``): the same values, bit for bit."""
+        """``build`` from a camera report's ``state`` (n + 1, 7) (``VisionReport.state``) and
+        the command line's ``ring`` (cap, n, width) at frame ``frame`` (``CommandLine.ring``,
+        ``CommandLine.frame``: the history is its ``history`` newest commands, as
+        ``CommandLine.history`` gives them), compiled (``frame_kernels.observation_frame``):
+        the same values, bit for bit."""
         from mavsoccer.envs.soccer.frame_kernels import observation_frame
 
+        if self.history > ring.shape[0]:
+            raise ValueError(f"history of {self.history} frames exceeds the ring's "
+                             f"{ring.shape[0]}")
         heading = state[: self.n, 2]
         np.sin(heading, self._sin)
         np.cos(heading, self._cos)
         out = np.empty((self.n, self.dim), dtype=np.float32)
-        observation_frame(state, self._sin, self._cos, wheel_speeds, history, time_left,
+        observation_frame(state, self._sin, self._cos, wheel_speeds, ring, frame, time_left,
                           self._parts, self._scale, self._table, self._index, out)
         return out
 

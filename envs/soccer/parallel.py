@@ -66,7 +66,6 @@ from mavsoccer.envs.soccer.rewards import RobotRewardTerms
 
 __all__ = ["RewardConfig", "SoccerParallelEnv", "validate_actions"]
 
-_all = np.logical_and.reduce  # ndarray.all without its Python wrapper
 
 
 @dataclass(frozen=True)
@@ -110,40 +109,42 @@ def validate_actions(
     Raises ValueError naming the first agent whose action is missing, has the wrong shape or is
     not finite.
     """
+    from mavsoccer.envs.soccer.frame_kernels import clip_actions
+
     try:
         stacked = np.array([actions[name] for name in names], dtype=np.float64)
     except (KeyError, TypeError, ValueError):
         stacked = None
-    if (
-        stacked is None
-        or stacked.shape != (len(names), ACTION_DIM)
-        or not _all(np.isfinite(stacked), None)
-    ):
-        for name in names:
-            if name not in actions:
-                raise ValueError(f"no action for agent {name!r}; expected shape ({ACTION_DIM},)")
-            try:
-                value = np.asarray(actions[name], dtype=np.float64)
-            except (TypeError, ValueError) as err:
-                raise ValueError(
-                    f"action of agent {name!r} is not numeric; expected shape ({ACTION_DIM},)"
-                ) from err
-            if value.shape != (ACTION_DIM,):
-                raise ValueError(
-                    f"action of agent {name!r} has shape {value.shape}; expected ({ACTION_DIM},)"
-                )
-            if not np.isfinite(value).all():
-                raise ValueError(
-                    f"action of agent {name!r} is not finite: {value}; expected shape "
-                    f"({ACTION_DIM},) in [-1, 1]"
-                )
-        raise ValueError(f"actions must map each agent to shape ({ACTION_DIM},)")
-    np.minimum(stacked, 1.0, out=stacked)
-    np.maximum(stacked, -1.0, out=stacked)
-    if rows is None:
-        out[: len(names)] = stacked
-    else:
-        out[rows] = stacked
+    if stacked is not None and stacked.shape == (len(names), ACTION_DIM):
+        whole = rows is None and len(names) == len(out)
+        target = out if whole else stacked
+        if clip_actions(stacked, target):  # finite: clipped into ``target``
+            if whole:
+                return
+            if rows is None:
+                out[: len(names)] = stacked
+            else:
+                out[rows] = stacked
+            return
+    for name in names:
+        if name not in actions:
+            raise ValueError(f"no action for agent {name!r}; expected shape ({ACTION_DIM},)")
+        try:
+            value = np.asarray(actions[name], dtype=np.float64)
+        except (TypeError, ValueError) as err:
+            raise ValueError(
+                f"action of agent {name!r} is not numeric; expected shape ({ACTION_DIM},)"
+            ) from err
+        if value.shape != (ACTION_DIM,):
+            raise ValueError(
+                f"action of agent {name!r} has shape {value.shape}; expected ({ACTION_DIM},)"
+            )
+        if not np.isfinite(value).all():
+            raise ValueError(
+                f"action of agent {name!r} is not finite: {value}; expected shape "
+                f"({ACTION_DIM},) in [-1, 1]"
+            )
+    raise ValueError(f"actions must map each agent to shape ({ACTION_DIM},)")
 
 
 class SoccerParallelEnv(CopyableEnv, ParallelEnv):
@@ -327,10 +328,12 @@ class SoccerParallelEnv(CopyableEnv, ParallelEnv):
 
     def _observe(self) -> dict[str, np.ndarray]:
         game = self.game
+        line = game.commands
         obs = self.builder.build_compiled(
             game.vision.delayed().state,
             game.encoder_speeds,
-            game.commands.history(self.builder.history),
+            line.ring,
+            line.frame,
             game.time_left_fraction(),
         )
         return {name: obs[self._index[name]] for name in self.agents}

@@ -62,6 +62,7 @@ __all__ = [
     "drive_step",
     "frame_step",
     "free_substeps",
+    "near_bodies",
     "set_robot_state",
 ]
 
@@ -229,19 +230,22 @@ def _box_apart(x, y, box, reach, travel, touch, at_rest):  # pragma: no cover - 
 
 
 @njit(cache=True)
-def bodies_apart(body, velocities, dirty, ball_x, ball_y, ball_vx, ball_vy, dt, radii, margin,
-                 boxes):  # pragma: no cover - compiled
-    """Whether no two bodies of the world (robots: ``body``'s x, y columns 0, 1 and the step's
-    world velocities ``velocities`` (3 n: vx, vy, omega); the ball at (``ball_x``, ``ball_y``)
-    moving at (``ball_vx``, ``ball_vy``); the wall boxes ``boxes`` (k, 4)) can touch in the
-    next step of ``dt``: each pair's gap exceeds ``margin`` plus both bodies' travel, or both
-    are at rest and apart (``radii``: robot, ball). Then pybullet's step could change nothing
-    but move every body x + v dt, which the world does itself.
+def near_bodies(body, velocities, ball_x, ball_y, ball_vx, ball_vy, dt, radii, margin, boxes,
+                chosen):  # pragma: no cover - compiled
+    """The bodies a contact could reach in the next step of ``dt``. Robots: ``body``'s x, y
+    (columns 0, 1) and the step's world velocities ``velocities`` (3 n: vx, vy, omega); the ball
+    at (``ball_x``, ``ball_y``) moving at (``ball_vx``, ``ball_vy``); the wall boxes ``boxes``
+    (k, 4); ``radii``: robot, ball. A pair (robot-robot, robot-wall, robot-ball, ball-wall) is
+    apart if its gap exceeds ``margin`` plus both bodies' travel, or both are at rest and do
+    not overlap (the solver gives them no impulse); every other pair marks its bodies.
 
-    If so, ``dirty`` (n, bool) marks, in addition, every robot whose pybullet pose this step
-    leaves behind: it moves or turns."""
+    Writes the marked robots' indices into ``chosen`` (n,), in index order; returns how many,
+    and whether the ball is marked. Every body a contact pushes in pybullet's step is among
+    them."""
     n = body.shape[0]
     robot_r, ball_r = radii[0], radii[1]
+    near = np.zeros(n, dtype=np.bool_)
+    ball_near = False
     ball_rest = ball_vx == 0.0 and ball_vy == 0.0
     ball_travel = math.sqrt(ball_vx * ball_vx + ball_vy * ball_vy) * dt
     for i in range(n):
@@ -255,18 +259,44 @@ def bodies_apart(body, velocities, dirty, ball_x, ball_y, ball_vx, ball_vy, dt, 
             if not _pair_apart(x - body[j, 0], y - body[j, 1], 2.0 * robot_r + margin,
                                travel_i + math.sqrt(ux * ux + uy * uy) * dt, 2.0 * robot_r,
                                rest_i and rest_j):
-                return False
-        for b in range(boxes.shape[0]):
-            if not _box_apart(x, y, boxes[b], robot_r + margin, travel_i, robot_r, rest_i):
-                return False
+                near[i] = near[j] = True
+        if not near[i]:
+            for b in range(boxes.shape[0]):
+                if not _box_apart(x, y, boxes[b], robot_r + margin, travel_i, robot_r, rest_i):
+                    near[i] = True
+                    break
         if not _pair_apart(x - ball_x, y - ball_y, robot_r + ball_r + margin,
                            travel_i + ball_travel, robot_r + ball_r, rest_i and ball_rest):
-            return False
-    for b in range(boxes.shape[0]):
-        if not _box_apart(ball_x, ball_y, boxes[b], ball_r + margin, ball_travel, ball_r,
-                          ball_rest):
-            return False
+            near[i] = True
+            ball_near = True
+    if not ball_near:
+        for b in range(boxes.shape[0]):
+            if not _box_apart(ball_x, ball_y, boxes[b], ball_r + margin, ball_travel, ball_r,
+                              ball_rest):
+                ball_near = True
+                break
+    count = 0
     for i in range(n):
+        if near[i]:
+            chosen[count] = i
+            count += 1
+    return count, ball_near
+
+
+@njit(cache=True)
+def bodies_apart(body, velocities, dirty, ball_x, ball_y, ball_vx, ball_vy, dt, radii, margin,
+                 boxes):  # pragma: no cover - compiled
+    """Whether no two bodies of the world can touch in the next step: ``near_bodies`` (the same
+    arguments) marks none. Then pybullet's step could change nothing but move every body
+    x + v dt, which the world does itself.
+
+    If so, ``dirty`` (n, bool) marks, in addition, every robot whose pybullet pose this step
+    leaves behind: it moves or turns."""
+    count, ball_near = near_bodies(body, velocities, ball_x, ball_y, ball_vx, ball_vy, dt, radii,
+                                   margin, boxes, np.empty(body.shape[0], dtype=np.int64))
+    if count or ball_near:
+        return False
+    for i in range(body.shape[0]):
         if velocities[3 * i] != 0.0 or velocities[3 * i + 1] != 0.0 or velocities[3 * i + 2] != 0.0:
             dirty[i] = True
     return True

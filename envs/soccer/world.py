@@ -9,7 +9,8 @@ ball (and back on the robot); the ball's rolling resistance is applied; every ro
 is written to pybullet, and pybullet steps the contacts. A robot that no contact pushed moved
 exactly x + v dt and turned omega dt (pybullet integrates the same way; ``advance_poses``), and
 so does a ball that nothing can reach within the step (``frame_kernels.ball_clear``), so only the
-robots in contact, and the ball near a body or a wall, are read back. A substep in which no
+robots and the ball that a contact could reach (``traction.near_bodies``: closer to another
+body or a wall than a margin plus both bodies' travel) are read back. A substep in which no
 two bodies can touch (``traction.bodies_apart``: every gap wider than a margin plus both
 bodies' travel, or both at rest; nobody kicking or dribbling; no contact impulse in pybullet's
 last step) skips pybullet altogether: the world moves every body itself, and writes the moved
@@ -68,6 +69,7 @@ from mavsoccer.envs.soccer.traction import (
     advance_poses,
     bodies_apart,
     free_substeps,
+    near_bodies,
     set_robot_state,
 )
 from mavsoccer.envs.soccer.world_commands import (
@@ -201,6 +203,7 @@ class SoccerWorld(WorldTruth):
         # robot, rather than two new tuples per robot and substep.
         self._out_linear, self._out_angular = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
         self._chosen = np.empty(self.n_robots, dtype=np.int64)  # near_requests' output
+        self._near = np.empty(self.n_robots, dtype=np.int64)  # near_bodies' output
         self._log.call("_set_skip_free_steps", self._skip_free_steps)  # copies replay it
         # Substeps in which no two bodies can touch skip pybullet (see _substep); then its copy
         # of the robots marked dirty, and of the ball if ``_ball_stale``, lags the world's
@@ -390,6 +393,12 @@ class SoccerWorld(WorldTruth):
                                                           values, strict=False):
             reset_velocity(body, linear, angular, physicsClientId=cid)
         ball_id = self._ball_id
+        # The bodies a contact could reach in this step (pybullet's contacts push no others).
+        ball_v = self._ball_vel if ball_written is None else ball_written
+        position = self._ball_pos
+        count, ball_near = near_bodies(self._body, out, position[0], position[1], ball_v[0],
+                                       ball_v[1], self.physics_dt, self._radii,
+                                       BALL_CLEAR_MARGIN, self._wall_planar, self._near)
         ball_free = False
         if ball_written is not None:
             reset_velocity(ball_id, ball_written, (0.0, 0.0, 0.0), physicsClientId=cid)
@@ -404,23 +413,13 @@ class SoccerWorld(WorldTruth):
                                        ball_written[1], self.physics_dt, *self._ball_reach,
                                        self._wall_planar)
         p.stepSimulation(physicsClientId=cid)
-        # The robots a contact point pushed (normal force > 0) or overlaps, and those the
-        # kicker or dribbler pushed, are read back; a speculative point that took no impulse
-        # changed nothing (friction is bounded by the normal impulse). The ball is read unless
-        # it lay still, nothing was written to it and no contact pushed it (continuous
-        # collision detection may stop a moving ball short), or it was clear of everything.
-        # (c[1], c[2]: the two bodies; c[8]: distance; c[9]: normal force.)
-        index = self._body_index
-        pushed = set(reacted)
-        ball_pushed = False
-        for body in {body for c in p.getContactPoints(physicsClientId=cid)
-                     if c[9] > 0.0 or c[8] < 0.0 for body in (c[1], c[2])}:
-            i = index.get(body)
-            if i is not None:
-                pushed.add(i)
-            elif body == ball_id:
-                ball_moved = ball_pushed = True
-        self._quiet = not (pushed or ball_pushed)
+        # Read back the robots a contact could have pushed (those near another body or a wall)
+        # and those the kicker or dribbler pushed; any other moved exactly x + v dt and turned
+        # omega dt (advance_poses). The ball is read unless it lay still with nothing written
+        # to it and nothing near (continuous collision detection may stop a moving ball
+        # short), or it was clear of everything (ball_free).
+        pushed = self._near[:count].tolist()
+        pushed.extend(i for i in reacted if i not in pushed)
         ids, state = self._robot_ids, self._body
         get_pose, get_velocity = p.getBasePositionAndOrientation, p.getBaseVelocity
         advance_poses(state, self.physics_dt)
@@ -429,6 +428,8 @@ class SoccerWorld(WorldTruth):
             linear_v, angular_v = get_velocity(ids[i], physicsClientId=cid)
             set_robot_state(state, i, position[0], position[1], position[2], orientation[2],
                             orientation[3], linear_v[0], linear_v[1], angular_v[2])
+        ball_moved = ball_moved or ball_near
+        self._quiet = not (pushed or ball_near)
         if ball_free:
             self._advance_ball(ball_written)
         elif ball_moved:

@@ -38,7 +38,7 @@ TOUCH_DISTANCE = 1e-3
 
 
 def _readonly(array: np.ndarray) -> np.ndarray:
-    array.flags.writeable = False
+    array.setflags(write=False)  # cheaper than through ``array.flags``
     return array
 
 

@@ -142,6 +142,86 @@ def test_command_frame_without_a_clip_passes_set_points_through() -> None:
     assert requested
 
 
+def _reference_rows(actions: np.ndarray, row_map: np.ndarray) -> np.ndarray:
+    """The game's action map as numpy: the product with the map summed term by term in index
+    order; the body and wheel columns from the action with its (vx, vy) norm clipped to 1;
+    negative kicks to 0."""
+    clipped = actions.copy()
+    clipped[:, 0:2] *= (1.0 / np.maximum(np.hypot(actions[:, 0], actions[:, 1]), 1.0))[:, None]
+
+    def product(a: np.ndarray) -> np.ndarray:
+        total = a[:, 0:1] * row_map[0]
+        for j in range(1, a.shape[1]):
+            total = total + a[:, j:j + 1] * row_map[j]
+        return total
+
+    rows = product(actions)
+    rows[:, 5:11] = product(clipped)[:, 5:11]
+    rows[:, 11] = np.maximum(rows[:, 11], 0.0)
+    return rows
+
+
+def test_action_rows_are_the_term_by_term_product() -> None:
+    from mavsoccer.envs.soccer.game import SoccerGame, make_game_config
+
+    game = SoccerGame(make_game_config(n_per_team=5, referee=None))
+    try:
+        row_map = game._row_map
+        rng = np.random.default_rng(3)
+        for scale in (0.5, 1.0, 1.5):  # norms below 1, around it and mostly above it
+            actions = np.clip(rng.uniform(-scale, scale, (10, 5)), -1.0, 1.0)
+            actions[0, 0:2] = (1.0, 0.0)  # the norm exactly 1
+            actions[1, 0:2] = (-0.0, 0.0)
+            rows = np.empty((10, row_map.shape[1]))
+            fk.action_rows(actions, row_map, rows)
+            _same_bits(rows, _reference_rows(actions, row_map))
+            np.testing.assert_array_equal(rows[:, 0:5], actions)  # the action itself
+            _same_bits(game._command_rows(actions), rows)
+            # A BLAS product (numpy's matmul) may round the sums differently: the same values.
+            norm = np.maximum(np.hypot(actions[:, 0], actions[:, 1]), 1.0)
+            clipped = actions.copy()
+            clipped[:, 0:2] /= norm[:, None]
+            np.testing.assert_allclose(rows[:, 5:11], (clipped @ row_map)[:, 5:11],
+                                       rtol=1e-12, atol=1e-12)
+    finally:
+        game.close()
+
+
+def test_action_frame_sends_the_action_rows() -> None:
+    n, width = 4, 13
+    config = LatencyConfig(vision_frames=2, command_delay_s=0.08, jitter_s=0.008)
+    by_rows = CommandLine(n, width, config, 1.0 / 120, 4, min_capacity=6)
+    by_actions = CommandLine(n, width, config, 1.0 / 120, 4, min_capacity=6)
+    rng, first, second = (np.random.default_rng(k) for k in (8, 9, 9))
+    row_map = rng.uniform(-30.0, 30.0, (5, width))
+    for _ in range(60):
+        actions = rng.uniform(-1.0, 1.0, (n, 5))
+        rows = np.empty((n, width))
+        fk.action_rows(actions, row_map, rows)
+        expected = by_rows.send(rows, first, 25.0)
+        got = by_actions.send(actions, second, 25.0, row_map)
+        for a, b in zip(got[:3], expected[:3], strict=True):
+            _same_bits(a, b)
+        assert got[3] == expected[3]
+        by_rows.end_frame()
+        by_actions.end_frame()
+        _same_bits(by_actions.ring, by_rows.ring)
+
+
+def test_clip_actions_clips_finite_actions_and_refuses_the_rest() -> None:
+    rng = np.random.default_rng(4)
+    actions = rng.uniform(-3.0, 3.0, (10, 5))
+    out = np.full((10, 5), 7.0)
+    assert fk.clip_actions(actions, out)
+    _same_bits(out, np.clip(actions, -1.0, 1.0))
+    for bad in (np.nan, np.inf, -np.inf):
+        broken = actions.copy()
+        broken[6, 2] = bad
+        kept = np.full((10, 5), 7.0)
+        assert not fk.clip_actions(broken, kept)
+        np.testing.assert_array_equal(kept, 7.0)  # nothing written
+
+
 @pytest.mark.parametrize("m, history", [(5, 7), (1, 3), (6, 0)])
 def test_observation_frame_is_the_numpy_builder(m: int, history: int) -> None:
     scales = ObservationScales.from_configs(field_preset("paper"), RobotConfig())
@@ -154,12 +234,19 @@ def test_observation_frame_is_the_numpy_builder(m: int, history: int) -> None:
             rng.uniform(-5, 5, (n + 1, 3)), rng.integers(0, 15, n + 1).astype(float),
         ])
         wheels = rng.uniform(-150, 150, (n, 3))
-        commands = rng.uniform(-1, 1, (history, n, 13))
+        # A command ring of 9 slots at a random frame; the history is its newest commands.
+        ring = rng.uniform(-1, 1, (9, n, 13))
+        frame = int(rng.integers(0, 40))
+        order = (frame + np.arange(9)) % 9  # oldest first
+        commands = ring[order[9 - history:]]
         time_left = float(rng.uniform(0, 1))
         expected = builder.build(state[:n, 0:3], state[:n, 3:6], state[:n, 6], state[n, 0:2],
                                  state[n, 3:5], float(state[n, 6]), wheels, commands,
                                  time_left)
-        _same_bits(builder.build_compiled(state, wheels, commands, time_left), expected)
+        _same_bits(builder.build_compiled(state, wheels, ring, frame, time_left), expected)
+    if history:
+        with pytest.raises(ValueError, match="exceeds"):
+            builder.build_compiled(state, wheels, ring[: history - 1], 0, 0.5)
 
 
 @pytest.mark.parametrize("history, frames", [(7, 40), (3, 2), (0, 5), (9, 9)])

@@ -12,7 +12,7 @@ import pytest
 
 from mavsoccer.envs.soccer.drive import body_to_wheel_speeds
 from mavsoccer.envs.soccer.field import field_preset
-from mavsoccer.envs.soccer.traction import bodies_apart
+from mavsoccer.envs.soccer.traction import bodies_apart, near_bodies
 from mavsoccer.envs.soccer.world import SoccerWorld
 
 
@@ -215,54 +215,128 @@ def test_the_compiled_run_of_free_substeps_is_the_substep_loop(monkeypatch):
         looped.close()
 
 
+DT, MARGIN = 1 / 120, 0.05
+RADII = np.array([0.09, 0.0215])  # robot, ball
+
+
+def _random_state(rng: np.random.Generator, n: int, span: float):
+    """A random world state (robots and the ball often at rest; three wall boxes) and, by a
+    straightforward evaluation of every pair (robot-robot, robot-wall, robot-ball, ball-wall)
+    against its reach, which robots and whether the ball a contact could reach: a pair is apart
+    if farther apart than the margin plus both bodies' travel, or both at rest and not
+    overlapping."""
+    robot_r, ball_r = RADII
+    body = np.zeros((n, 10))
+    body[:, :2] = rng.uniform(-span, span, (n, 2))
+    velocities = rng.uniform(-2, 2, 3 * n) * (rng.random(3 * n) < 0.5)
+    boxes = np.column_stack([rng.uniform(-span - 0.5, span + 0.5, (3, 2)),
+                             rng.uniform(0.01, 0.3, (3, 2))])
+    ball = tuple(rng.uniform(-span, span, 2)) + tuple(rng.uniform(-5, 5, 2) * (rng.random() < 0.5))
+    bx, by, bvx, bvy = ball
+    v = velocities.reshape(n, 3)
+    rest = [not v[i].any() for i in range(n)]
+    travel = [np.hypot(v[i, 0], v[i, 1]) * DT for i in range(n)]
+    ball_rest, ball_travel = bvx == 0 and bvy == 0, np.hypot(bvx, bvy) * DT
+
+    def close(distance, reach, step, touch, at_rest):
+        return not distance > (touch if at_rest else reach + step)
+
+    def at_box(x, y, box, reach, step, touch, at_rest):
+        grow = touch if at_rest else reach + step
+        return not (abs(x - box[0]) > box[2] + grow or abs(y - box[1]) > box[3] + grow)
+
+    marked = [False] * n
+    for i in range(n):
+        for j in range(i + 1, n):
+            if close(np.hypot(*(body[i, :2] - body[j, :2])), 2 * robot_r + MARGIN,
+                     travel[i] + travel[j], 2 * robot_r, rest[i] and rest[j]):
+                marked[i] = marked[j] = True
+        if any(at_box(body[i, 0], body[i, 1], b, robot_r + MARGIN, travel[i], robot_r,
+                      rest[i]) for b in boxes):
+            marked[i] = True
+    ball_marked = any(at_box(bx, by, b, ball_r + MARGIN, ball_travel, ball_r, ball_rest)
+                      for b in boxes)
+    for i in range(n):
+        if close(np.hypot(body[i, 0] - bx, body[i, 1] - by), robot_r + ball_r + MARGIN,
+                 travel[i] + ball_travel, robot_r + ball_r, rest[i] and ball_rest):
+            marked[i] = ball_marked = True
+    return body, velocities, boxes, ball, marked, ball_marked
+
+
 def test_bodies_apart_is_every_pair_against_its_reach() -> None:
-    """The world's free-step test: true exactly when every pair (robot-robot, robot-wall,
-    robot-ball, ball-wall) is either farther apart than the margin plus both bodies' travel,
-    or both at rest and not overlapping; and then it marks dirty the robots that move or turn
-    (a straightforward evaluation over random states, with robots and the ball often at
-    rest)."""
+    """The world's free-step test: true exactly when every pair is apart (``_random_state``);
+    and then it marks dirty the robots that move or turn."""
     rng = np.random.default_rng(12)
-    dt, margin = 1 / 120, 0.05
-    robot_r, ball_r = 0.09, 0.0215
-    seen, marked = set(), set()
+    seen, dirtied = set(), set()
     for _ in range(600):
-        n = 4
-        body = np.zeros((n, 10))
-        body[:, :2] = rng.uniform(-2.0, 2.0, (n, 2))
-        velocities = rng.uniform(-2, 2, 3 * n) * (rng.random(3 * n) < 0.5)
-        boxes = np.column_stack([rng.uniform(-2.5, 2.5, (3, 2)), rng.uniform(0.01, 0.3, (3, 2))])
-        bx, by = rng.uniform(-2, 2, 2)
-        bvx, bvy = rng.uniform(-5, 5, 2) * (rng.random() < 0.5)
-        v = velocities.reshape(n, 3)
-        rest = [not v[i].any() for i in range(n)]
-        travel = [np.hypot(v[i, 0], v[i, 1]) * dt for i in range(n)]
-        ball_rest, ball_travel = bvx == 0 and bvy == 0, np.hypot(bvx, bvy) * dt
-
-        def apart(distance, reach, step, touch, at_rest):
-            return distance > (touch if at_rest else reach + step)
-
-        def off_box(x, y, box, reach, step, touch, at_rest):
-            grow = touch if at_rest else reach + step
-            return abs(x - box[0]) > box[2] + grow or abs(y - box[1]) > box[3] + grow
-
-        expected = all(
-            apart(np.hypot(*(body[i, :2] - body[j, :2])), 2 * robot_r + margin,
-                  travel[i] + travel[j], 2 * robot_r, rest[i] and rest[j])
-            for i in range(n) for j in range(i + 1, n))
-        expected &= all(off_box(body[i, 0], body[i, 1], b, robot_r + margin, travel[i],
-                                robot_r, rest[i]) for i in range(n) for b in boxes)
-        expected &= all(apart(np.hypot(body[i, 0] - bx, body[i, 1] - by),
-                              robot_r + ball_r + margin, travel[i] + ball_travel,
-                              robot_r + ball_r, rest[i] and ball_rest) for i in range(n))
-        expected &= all(off_box(bx, by, b, ball_r + margin, ball_travel, ball_r, ball_rest)
-                        for b in boxes)
-        dirty = np.zeros(n, dtype=np.bool_)
-        got = bodies_apart(body, velocities, dirty, bx, by, bvx, bvy, dt,
-                              np.array([robot_r, ball_r]), margin, boxes)
-        assert got == expected
-        should = [bool(v[i].any()) for i in range(n)] if expected else [False] * n
-        assert dirty.tolist() == should
+        body, velocities, boxes, ball, marked, ball_marked = _random_state(rng, 4, 2.0)
+        expected = not (any(marked) or ball_marked)
+        dirty = np.zeros(4, dtype=np.bool_)
+        assert bodies_apart(body, velocities, dirty, *ball, DT, RADII, MARGIN, boxes) == expected
+        moving = [bool(velocities[3 * i:3 * i + 3].any()) for i in range(4)]
+        assert dirty.tolist() == (moving if expected else [False] * 4)
         seen.add(expected)
-        marked |= set(should) if expected else set()
+        dirtied |= set(moving) if expected else set()
     assert seen == {True, False}
-    assert marked == {True, False}  # clear states with robots moving and robots at rest
+    assert dirtied == {True, False}  # clear states with robots moving and robots at rest
+
+
+def test_near_bodies_marks_both_bodies_of_every_close_pair() -> None:
+    """The read-back test: the robots, in index order, and the ball that one of their pairs
+    puts within reach (``_random_state``)."""
+    rng = np.random.default_rng(13)
+    counts = set()
+    for _ in range(600):
+        body, velocities, boxes, ball, marked, ball_marked = _random_state(rng, 5, 1.5)
+        chosen = np.full(5, -1, dtype=np.int64)
+        count, ball_near = near_bodies(body, velocities, *ball, DT, RADII, MARGIN, boxes, chosen)
+        assert chosen[:count].tolist() == [i for i in range(5) if marked[i]]
+        assert ball_near == ball_marked
+        counts.add(count)
+    assert len(counts) >= 4  # from none marked to most of them
+
+
+def test_every_robot_a_contact_pushes_was_marked_near(monkeypatch) -> None:
+    """The world reads back only the robots ``near_bodies`` marked before pybullet's step;
+    in a crowded game with random wheel commands (robots against each other and the walls),
+    every robot that a contact point pushed in the step (normal impulse > 0, or overlapping)
+    is among them."""
+    import mavsoccer.envs.soccer.world as world_module
+
+    world = _world(True, n_per_team=5)
+    marked: list[set] = []
+    real_near = world_module.near_bodies
+
+    def recording_near(*args):
+        count, ball_near = real_near(*args)
+        marked.append(set(args[-1][:count].tolist()))
+        return count, ball_near
+
+    monkeypatch.setattr(world_module, "near_bodies", recording_near)
+    misses = checked = pushed_total = 0
+    try:
+        field = world.field
+        rng = np.random.default_rng(3)
+        poses = np.column_stack([rng.uniform(-1.0, 1.0, (10, 2)) * [field.length / 2 - 0.3,
+                                                                   field.width / 2 - 0.3],
+                                 rng.uniform(-np.pi, np.pi, 10)])
+        poses[:, :2] *= 0.5  # a crowd in the middle half of the field
+        world.reset(np.random.default_rng(5), poses, np.zeros(2))
+        index = world._body_index
+        for _ in range(150):
+            commands = rng.uniform(-1, 1, (10, 3)) * [2.0, 2.0, 6.0]
+            setpoints = body_to_wheel_speeds(commands, world.robot)
+            for _ in range(world.substeps_per_frame):
+                before = len(marked)
+                world.step_substep(setpoints)
+                if len(marked) == before:
+                    continue  # a free substep: pybullet was not stepped
+                pushed = {index[b] for c in p.getContactPoints(physicsClientId=world.client_id)
+                          if c[9] > 0.0 or c[8] < 0.0 for b in (c[1], c[2]) if b in index}
+                misses += len(pushed - marked[-1])
+                pushed_total += len(pushed)
+                checked += 1
+    finally:
+        world.close()
+    assert checked > 400 and pushed_total > 400  # many stepped substeps, many contacts
+    assert misses == 0
