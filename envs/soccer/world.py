@@ -207,8 +207,9 @@ class SoccerWorld(WorldTruth):
         self._log.call("_set_skip_free_steps", self._skip_free_steps)  # copies replay it
         # Substeps in which no two bodies can touch skip pybullet (see _substep); then its copy
         # of the robots marked dirty, and of the ball if ``_ball_stale``, lags the world's
-        # until ``_sync_bullet``. ``_quiet``: no contact pushed anything in pybullet's last
-        # step (no impulse to warm-start from).
+        # until ``_sync_bullet``. ``_quiet``: in pybullet's last step no body was near another
+        # or a wall and the kicker pushed nobody (no contact point holds an impulse to
+        # warm-start from).
         self._stale = self._ball_stale = False
         self._dirty = np.zeros(self.n_robots, dtype=np.bool_)
         self._quiet = True
@@ -368,8 +369,8 @@ class SoccerWorld(WorldTruth):
             self.recorder.append((velocities[0::3], velocities[1::3], velocities[2::3],
                                   ball_written))
         # No contact can happen in this step (every gap wider than BALL_CLEAR_MARGIN plus both
-        # bodies' travel, or both at rest; nothing pushed in pybullet's last step, so no
-        # impulse to warm-start): pybullet would only move each body x + v dt, so the world
+        # bodies' travel, or both at rest; nothing near anything in pybullet's last step, so
+        # no impulse to warm-start): pybullet would only move each body x + v dt, so the world
         # does that itself and leaves pybullet's copy behind until a step needs it.
         if (free and self._skip_free_steps and not asked and self._quiet
                 and not (ball_written is None and ball_moved)):
