@@ -67,7 +67,6 @@ from mavsoccer.envs.soccer.rewards import RobotRewardTerms
 __all__ = ["RewardConfig", "SoccerParallelEnv", "validate_actions"]
 
 
-
 @dataclass(frozen=True)
 class RewardConfig:
     """Team reward terms. Only the goal term is on by default.

@@ -2,22 +2,22 @@
 the compiled drive model (traction.py: firmware ramp, motor speed loops, rollers, wheel slip),
 the kicker and the dribbler (kicker.py).
 
-Model: no gravity and no floor body; every body moves in the plane. Each substep the drive
-model turns each robot's velocity and wheel set-points into a new body velocity (velocity-level
+Model: no gravity and no floor body; every body moves in the plane. Each substep the drive model
+turns each robot's velocity and wheel set-points into a new body velocity (velocity-level
 traction impulses bounded by mu N dt) and into the world frame; kicker and dribbler act on the
 ball (and back on the robot); the ball's rolling resistance is applied; every robot's velocity
 is written to pybullet, and pybullet steps the contacts. A robot that no contact pushed moved
 exactly x + v dt and turned omega dt (pybullet integrates the same way; ``advance_poses``), and
-so does a ball that nothing can reach within the step (``frame_kernels.ball_clear``), so only the
-robots and the ball that a contact could reach (``traction.near_bodies``: closer to another
-body or a wall than a margin plus both bodies' travel) are read back. A substep in which no
-two bodies can touch (``traction.bodies_apart``: every gap wider than a margin plus both
-bodies' travel, or both at rest; nobody kicking or dribbling; no contact impulse in pybullet's
-last step) skips pybullet altogether: the world moves every body itself, and writes the moved
-ones back to pybullet before its next step, contact query or placement (``_sync_bullet``);
-``skip_free_steps = False`` steps pybullet every substep. Runs of such substeps go compiled
-(``traction.free_substeps``). A robot's velocity after a collision is what the next
-drive step starts from, so collisions, pushing and the wheels' grip interact.
+so does a ball that nothing can reach within the step (``frame_kernels.ball_clear``), so only
+the robots and the ball that a contact could reach (``traction.near_bodies``: closer to another
+body or a wall than a margin plus both bodies' travel) are read back. A substep in which no two
+bodies can touch (``traction.bodies_apart``: every gap wider than a margin plus both bodies'
+travel, or both at rest; nobody kicking or dribbling; no body near another or a wall in
+pybullet's last step) skips pybullet altogether: the world moves every body itself, and writes
+the moved ones back to pybullet before its next step, contact query or placement
+(``_sync_bullet``); ``skip_free_steps = False`` steps pybullet every substep. Runs of such
+substeps go compiled (``traction.free_substeps``). A robot's velocity after a collision is what
+the next drive step starts from, so collisions, pushing and the wheels' grip interact.
 
 API: ``reset``, ``step_substep`` / ``step_substeps`` / ``step_frame`` (checked commands),
 ``run_substeps`` / ``run_frame`` (unchecked, for the game loop), truth, placements and contact
