@@ -251,6 +251,10 @@ class CommandLine:
         kick = np.empty((s, n))
         dribble = np.empty((s, n), dtype=bool)
         clip, top = wheel_max is not None, 0.0 if wheel_max is None else wheel_max
+        shape = (n, self.width) if row_map is None else (n, row_map.shape[0])
+        if commands.shape != shape or (row_map is not None and row_map.shape[1] != self.width):
+            raise ValueError(f"commands must have shape {shape} and a row map {self.width} wide;"
+                             f" got {commands.shape}")
         if row_map is None:
             requested = command_frame(
                 self._buf, self._eff, self._issue, commands, self.frame, s, mode, fixed,

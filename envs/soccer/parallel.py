@@ -115,7 +115,10 @@ def validate_actions(
     except (KeyError, TypeError, ValueError):
         stacked = None
     if stacked is not None and stacked.shape == (len(names), ACTION_DIM):
-        whole = rows is None and len(names) == len(out)
+        # The kernel writes ``out`` itself only where it is exactly the stacked actions' shape
+        # and type; anything else goes through numpy's assignment, which checks it.
+        whole = (rows is None and type(out) is np.ndarray and out.shape == stacked.shape
+                 and out.dtype == stacked.dtype and out.flags.writeable)
         target = out if whole else stacked
         if clip_actions(stacked, target):  # finite: clipped into ``target``
             if whole:

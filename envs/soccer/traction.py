@@ -231,26 +231,31 @@ def _box_apart(x, y, box, reach, travel, touch, at_rest):  # pragma: no cover - 
 
 @njit(cache=True)
 def near_bodies(body, velocities, ball_x, ball_y, ball_vx, ball_vy, dt, radii, margin, boxes,
-                chosen):  # pragma: no cover - compiled
+                chosen, rest_apart=False):  # pragma: no cover - compiled
     """The bodies a contact could reach in the next step of ``dt``. Robots: ``body``'s x, y
     (columns 0, 1) and the step's world velocities ``velocities`` (3 n: vx, vy, omega); the ball
     at (``ball_x``, ``ball_y``) moving at (``ball_vx``, ``ball_vy``); the wall boxes ``boxes``
     (k, 4); ``radii``: robot, ball. A pair (robot-robot, robot-wall, robot-ball, ball-wall) is
-    apart if its gap exceeds ``margin`` plus both bodies' travel, or both are at rest and do
-    not overlap (the solver gives them no impulse); every other pair marks its bodies.
+    apart if its gap exceeds ``margin`` plus both bodies' travel; every other pair marks its
+    bodies. Every body a contact pushes in pybullet's step is among them: a contact point needs
+    a gap below pybullet's breaking threshold at the start of the step.
+
+    With ``rest_apart``, a pair whose bodies are both at rest and do not overlap is apart too
+    (the solver gives it no impulse if nothing else moves: ``bodies_apart``, which asks whether
+    the whole world is free). Without it such a pair is marked: within a step a third body's
+    push travels through their contact.
 
     Writes the marked robots' indices into ``chosen`` (n,), in index order; returns how many,
-    and whether the ball is marked. Every body a contact pushes in pybullet's step is among
-    them."""
+    and whether the ball is marked."""
     n = body.shape[0]
     robot_r, ball_r = radii[0], radii[1]
     near = np.zeros(n, dtype=np.bool_)
     ball_near = False
-    ball_rest = ball_vx == 0.0 and ball_vy == 0.0
+    ball_rest = rest_apart and ball_vx == 0.0 and ball_vy == 0.0
     ball_travel = math.sqrt(ball_vx * ball_vx + ball_vy * ball_vy) * dt
     for i in range(n):
         vx, vy, omega = velocities[3 * i], velocities[3 * i + 1], velocities[3 * i + 2]
-        rest_i = vx == 0.0 and vy == 0.0 and omega == 0.0
+        rest_i = rest_apart and vx == 0.0 and vy == 0.0 and omega == 0.0
         travel_i = math.sqrt(vx * vx + vy * vy) * dt
         x, y = body[i, 0], body[i, 1]
         for j in range(i + 1, n):
@@ -287,13 +292,13 @@ def near_bodies(body, velocities, ball_x, ball_y, ball_vx, ball_vy, dt, radii, m
 def bodies_apart(body, velocities, dirty, ball_x, ball_y, ball_vx, ball_vy, dt, radii, margin,
                  boxes):  # pragma: no cover - compiled
     """Whether no two bodies of the world can touch in the next step: ``near_bodies`` (the same
-    arguments) marks none. Then pybullet's step could change nothing but move every body
-    x + v dt, which the world does itself.
+    arguments, ``rest_apart``) marks none. Then pybullet's step could change nothing but move
+    every body x + v dt, which the world does itself.
 
     If so, ``dirty`` (n, bool) marks, in addition, every robot whose pybullet pose this step
     leaves behind: it moves or turns."""
     count, ball_near = near_bodies(body, velocities, ball_x, ball_y, ball_vx, ball_vy, dt, radii,
-                                   margin, boxes, np.empty(body.shape[0], dtype=np.int64))
+                                   margin, boxes, np.empty(body.shape[0], dtype=np.int64), True)
     if count or ball_near:
         return False
     for i in range(body.shape[0]):

@@ -394,12 +394,14 @@ class SoccerWorld(WorldTruth):
                                                           values, strict=False):
             reset_velocity(body, linear, angular, physicsClientId=cid)
         ball_id = self._ball_id
-        # The bodies a contact could reach in this step (pybullet's contacts push no others).
+        # The bodies a contact could reach in this step (pybullet's contacts push no others),
+        # at the velocities written (the kicker's recoil included).
         ball_v = self._ball_vel if ball_written is None else ball_written
         position = self._ball_pos
-        count, ball_near = near_bodies(self._body, out, position[0], position[1], ball_v[0],
-                                       ball_v[1], self.physics_dt, self._radii,
-                                       BALL_CLEAR_MARGIN, self._wall_planar, self._near)
+        count, ball_near = near_bodies(self._body, np.array(velocities) if reacted else out,
+                                       position[0], position[1], ball_v[0], ball_v[1],
+                                       self.physics_dt, self._radii, BALL_CLEAR_MARGIN,
+                                       self._wall_planar, self._near)
         ball_free = False
         if ball_written is not None:
             reset_velocity(ball_id, ball_written, (0.0, 0.0, 0.0), physicsClientId=cid)

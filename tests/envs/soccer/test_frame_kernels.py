@@ -335,3 +335,29 @@ def test_ball_clear_is_every_gap_against_its_reach() -> None:
                              boxes) == expected
         seen.add(expected)
     assert seen == {True, False}
+
+
+def test_the_compiled_sends_and_the_action_check_refuse_wrong_shapes() -> None:
+    """The kernels do not check bounds, so their callers do: a command line given rows, or
+    actions and a row map, of the wrong shape raises ValueError and keeps its ring; so does
+    ``validate_actions`` with an output buffer of the wrong shape or one it may not write."""
+    from mavsoccer.envs.soccer.parallel import validate_actions
+
+    config = LatencyConfig(vision_frames=1, command_delay_s=0.0, jitter_s=0.0)
+    line = CommandLine(2, 13, config, 1.0 / 120, 4)
+    row_map = np.ones((5, 13))
+    for commands, table in ((np.ones((3, 5)), row_map), (np.ones((2, 6)), row_map),
+                            (np.ones((2, 5)), np.ones((5, 12))), (np.ones((2, 12)), None)):
+        with pytest.raises(ValueError, match="shape"):
+            line.send(commands, None, None, table)
+    np.testing.assert_array_equal(line.ring, 0.0)
+    names = ["a", "b"]
+    actions = {"a": np.zeros(5), "b": np.ones(5)}
+    frozen = np.zeros((2, 5))
+    frozen.setflags(write=False)
+    for out in (np.zeros((2, 4)), np.zeros((1, 5)), frozen):
+        with pytest.raises(ValueError):
+            validate_actions(actions, names, out)
+    out = np.full((3, 5), 7.0)  # more rows than agents: the first ones are written
+    validate_actions(actions, names, out)
+    np.testing.assert_array_equal(out, [[0.0] * 5, [1.0] * 5, [7.0] * 5])

@@ -220,23 +220,28 @@ RADII = np.array([0.09, 0.0215])  # robot, ball
 
 
 def _random_state(rng: np.random.Generator, n: int, span: float):
-    """A random world state (robots and the ball often at rest; three wall boxes) and, by a
-    straightforward evaluation of every pair (robot-robot, robot-wall, robot-ball, ball-wall)
-    against its reach, which robots and whether the ball a contact could reach: a pair is apart
-    if farther apart than the margin plus both bodies' travel, or both at rest and not
-    overlapping."""
-    robot_r, ball_r = RADII
+    """A random world state: robots and the ball often at rest, three wall boxes."""
     body = np.zeros((n, 10))
     body[:, :2] = rng.uniform(-span, span, (n, 2))
     velocities = rng.uniform(-2, 2, 3 * n) * (rng.random(3 * n) < 0.5)
     boxes = np.column_stack([rng.uniform(-span - 0.5, span + 0.5, (3, 2)),
                              rng.uniform(0.01, 0.3, (3, 2))])
     ball = tuple(rng.uniform(-span, span, 2)) + tuple(rng.uniform(-5, 5, 2) * (rng.random() < 0.5))
+    return body, velocities, boxes, ball
+
+
+def _reference_marks(body, velocities, boxes, ball, rest_apart: bool):
+    """Which robots, and whether the ball, a contact could reach, by a straightforward
+    evaluation of every pair (robot-robot, robot-wall, robot-ball, ball-wall) against its
+    reach: a pair is apart if farther apart than the margin plus both bodies' travel, or, with
+    ``rest_apart``, both at rest and not overlapping."""
+    robot_r, ball_r = RADII
+    n = body.shape[0]
     bx, by, bvx, bvy = ball
     v = velocities.reshape(n, 3)
-    rest = [not v[i].any() for i in range(n)]
+    rest = [rest_apart and not v[i].any() for i in range(n)]
     travel = [np.hypot(v[i, 0], v[i, 1]) * DT for i in range(n)]
-    ball_rest, ball_travel = bvx == 0 and bvy == 0, np.hypot(bvx, bvy) * DT
+    ball_rest, ball_travel = rest_apart and bvx == 0 and bvy == 0, np.hypot(bvx, bvy) * DT
 
     def close(distance, reach, step, touch, at_rest):
         return not distance > (touch if at_rest else reach + step)
@@ -260,16 +265,18 @@ def _random_state(rng: np.random.Generator, n: int, span: float):
         if close(np.hypot(body[i, 0] - bx, body[i, 1] - by), robot_r + ball_r + MARGIN,
                  travel[i] + ball_travel, robot_r + ball_r, rest[i] and ball_rest):
             marked[i] = ball_marked = True
-    return body, velocities, boxes, ball, marked, ball_marked
+    return marked, ball_marked
 
 
 def test_bodies_apart_is_every_pair_against_its_reach() -> None:
-    """The world's free-step test: true exactly when every pair is apart (``_random_state``);
-    and then it marks dirty the robots that move or turn."""
+    """The world's free-step test: true exactly when every pair is apart, pairs at rest and
+    not overlapping included (``_reference_marks``); and then it marks dirty the robots that
+    move or turn."""
     rng = np.random.default_rng(12)
     seen, dirtied = set(), set()
     for _ in range(600):
-        body, velocities, boxes, ball, marked, ball_marked = _random_state(rng, 4, 2.0)
+        body, velocities, boxes, ball = _random_state(rng, 4, 2.0)
+        marked, ball_marked = _reference_marks(body, velocities, boxes, ball, rest_apart=True)
         expected = not (any(marked) or ball_marked)
         dirty = np.zeros(4, dtype=np.bool_)
         assert bodies_apart(body, velocities, dirty, *ball, DT, RADII, MARGIN, boxes) == expected
@@ -281,19 +288,25 @@ def test_bodies_apart_is_every_pair_against_its_reach() -> None:
     assert dirtied == {True, False}  # clear states with robots moving and robots at rest
 
 
-def test_near_bodies_marks_both_bodies_of_every_close_pair() -> None:
+@pytest.mark.parametrize("rest_apart", [False, True])
+def test_near_bodies_marks_both_bodies_of_every_close_pair(rest_apart: bool) -> None:
     """The read-back test: the robots, in index order, and the ball that one of their pairs
-    puts within reach (``_random_state``)."""
+    puts within reach (``_reference_marks``); for the read-back (the default) a pair at rest is
+    not apart."""
     rng = np.random.default_rng(13)
-    counts = set()
+    counts, differs = set(), False
     for _ in range(600):
-        body, velocities, boxes, ball, marked, ball_marked = _random_state(rng, 5, 1.5)
+        body, velocities, boxes, ball = _random_state(rng, 5, 1.5)
+        marked, ball_marked = _reference_marks(body, velocities, boxes, ball, rest_apart)
         chosen = np.full(5, -1, dtype=np.int64)
-        count, ball_near = near_bodies(body, velocities, *ball, DT, RADII, MARGIN, boxes, chosen)
+        count, ball_near = near_bodies(body, velocities, *ball, DT, RADII, MARGIN, boxes, chosen,
+                                       rest_apart)
         assert chosen[:count].tolist() == [i for i in range(5) if marked[i]]
         assert ball_near == ball_marked
         counts.add(count)
+        differs |= marked != _reference_marks(body, velocities, boxes, ball, not rest_apart)[0]
     assert len(counts) >= 4  # from none marked to most of them
+    assert differs  # states where the rest rule decides
 
 
 def test_every_robot_a_contact_pushes_was_marked_near(monkeypatch) -> None:
@@ -340,3 +353,64 @@ def test_every_robot_a_contact_pushes_was_marked_near(monkeypatch) -> None:
         world.close()
     assert checked > 400 and pushed_total > 400  # many stepped substeps, many contacts
     assert misses == 0
+
+
+def _world_matches_pybullet(world: SoccerWorld) -> float:
+    """The largest gap between the world's robot and ball positions and pybullet's own."""
+    cid = world.client_id
+    robots = np.array([p.getBasePositionAndOrientation(i, physicsClientId=cid)[0][:2]
+                       for i in world._robot_ids])
+    ball = np.array(p.getBasePositionAndOrientation(world._ball_id, physicsClientId=cid)[0][:2])
+    return max(float(np.abs(world._body[:, :2] - robots).max()),
+               float(np.abs(np.array(world._ball_pos[:2]) - ball).max()))
+
+
+@pytest.mark.parametrize("beyond", ["robot", "ball"])
+def test_a_push_through_bodies_at_rest_is_read_back(beyond: str) -> None:
+    """Robot 0 drives into robot 1, at rest, with a robot (or the ball) at rest half a
+    millimetre behind it: the push travels through both contacts within a step, and the world
+    reads back every body it moved (the pair at rest is not apart while something pushes it)."""
+    world = _world(True)
+    try:
+        r, ball_r = world.robot.radius, world.ball_config.radius
+        poses = np.array([[-(2 * r + 0.03), 0.0, 0.0], [0.0, 0.0, 0.0], [1.5, -1.0, 0.0],
+                          [1.5, 1.0, 0.0]])
+        ball = (0.0, 1.2)
+        if beyond == "robot":
+            poses[2] = (2 * r + 0.0005, 0.0, 0.0)
+        else:
+            ball = (r + ball_r + 0.0005, 0.0)
+        _reset(world, poses, ball)
+        setpoints = np.zeros((4, 3))
+        setpoints[0] = body_to_wheel_speeds(np.array([2.0, 0.0, 0.0]), world.robot)
+        moved = world.robot_poses[2, 0] if beyond == "robot" else world.ball_position[0]
+        for _ in range(40):
+            world.step_substep(setpoints)
+            if not (world._stale or world._ball_stale):
+                assert _world_matches_pybullet(world) < 1e-9
+        after = world.robot_poses[2, 0] if beyond == "robot" else world.ball_position[0]
+        assert after > moved + 1e-3  # the far body was pushed on
+    finally:
+        world.close()
+
+
+def test_the_kickers_recoil_is_read_back_through_a_robot_at_rest() -> None:
+    """A robot at rest kicks with a robot at rest half a millimetre behind it: the recoil
+    pushes that robot too, and the world reads it back."""
+    world = _world(True)
+    try:
+        r = world.robot.radius
+        poses = np.array([[0.0, 0.0, 0.0], [-(2 * r + 0.0005), 0.0, 0.0], [1.5, -1.0, 0.0],
+                          [1.5, 1.0, 0.0]])
+        _reset(world, poses, (world._ball_handling.zone_centre, 0.0))
+        kick = np.zeros(4)
+        kick[0] = 6.5
+        before = world.robot_poses[1, 0]
+        for k in range(3):
+            world.step_substep(np.zeros((4, 3)), kick if k == 0 else None)
+            if not (world._stale or world._ball_stale):
+                assert _world_matches_pybullet(world) < 1e-9
+        assert world.ball_velocity[0] > 6.0  # kicked
+        assert world.robot_poses[1, 0] < before - 1e-4  # pushed back with the kicker
+    finally:
+        world.close()
