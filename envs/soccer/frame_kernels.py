@@ -35,7 +35,6 @@ __all__ = [
     "JITTER_MEAN",
     "action_frame",
     "action_rows",
-    "ball_clear",
     "camera_frame",
     "clip_actions",
     "command_frame",
@@ -195,30 +194,6 @@ def near_requests(body, ball_x, ball_y, near_sq, kick, dribble, out):  # pragma:
                 out[count] = i
                 count += 1
     return count
-
-
-@njit(cache=True)
-def ball_clear(body, ball_x, ball_y, ball_vx, ball_vy, dt, robot_reach, wall_reach,
-               boxes):  # pragma: no cover - compiled
-    """Whether the ball at (``ball_x``, ``ball_y``) moving at (``ball_vx``, ``ball_vy``) is so far
-    from every robot (``body``'s x, y, vx, vy columns 0, 1, 5, 6) and every wall box (``boxes``
-    (k, 4): centre x, y, half extents x, y) that no contact point and no swept-sphere hit can
-    involve it in the next step of ``dt``: each gap exceeds the reach (``robot_reach``: robot
-    plus ball radius plus a margin; ``wall_reach``: ball radius plus the margin) plus both
-    bodies' travel in the step."""
-    ball_step = math.sqrt(ball_vx * ball_vx + ball_vy * ball_vy) * dt
-    for k in range(body.shape[0]):
-        dx, dy = ball_x - body[k, 0], ball_y - body[k, 1]
-        vx, vy = body[k, 5], body[k, 6]
-        limit = robot_reach + ball_step + math.sqrt(vx * vx + vy * vy) * dt
-        if dx * dx + dy * dy <= limit * limit:
-            return False
-    reach = wall_reach + ball_step
-    for b in range(boxes.shape[0]):
-        if (abs(ball_x - boxes[b, 0]) <= boxes[b, 2] + reach
-                and abs(ball_y - boxes[b, 1]) <= boxes[b, 3] + reach):
-            return False
-    return True
 
 
 @njit(cache=True)

@@ -8,8 +8,8 @@ traction impulses bounded by mu N dt) and into the world frame; kicker and dribb
 ball (and back on the robot); the ball's rolling resistance is applied; every robot's velocity
 is written to pybullet, and pybullet steps the contacts. A robot that no contact pushed moved
 exactly x + v dt and turned omega dt (pybullet integrates the same way; ``advance_poses``), and
-so does a ball that nothing can reach within the step (``frame_kernels.ball_clear``), so only
-the robots and the ball that a contact could reach (``traction.near_bodies``: closer to another
+so does a ball that nothing can reach within the step, so only the robots and the ball that a
+contact could reach (``traction.near_bodies``: closer to another
 body or a wall than a margin plus both bodies' travel) are read back. A substep in which no two
 bodies can touch (``traction.bodies_apart``: every gap wider than a margin plus both bodies'
 travel, or both at rest; nobody kicking or dribbling; no body near another or a wall in
@@ -62,7 +62,6 @@ from mavsoccer.envs.soccer.drive import (
     draw_variation,
 )
 from mavsoccer.envs.soccer.field import FieldGeometry, line_up_poses, wall_boxes
-from mavsoccer.envs.soccer.frame_kernels import ball_clear
 from mavsoccer.envs.soccer.kicker import BallHandling
 from mavsoccer.envs.soccer.traction import (
     TractionModel,
@@ -140,12 +139,9 @@ class SoccerWorld(WorldTruth):
         self._kick_bounds = bounds(0.0, robot.kick_max_speed)
         self.recorder: list | None = None
         self._skip_free_steps = True  # see skip_free_steps
-        # The wall boxes' centres and half extents in the plane, and the reaches of the ball's
-        # clearance test (frame_kernels.ball_clear).
+        # The wall boxes' centres and half extents in the plane (traction.near_bodies).
         self._wall_planar = np.array([[b.centre[0], b.centre[1], b.half_extents[0],
                                        b.half_extents[1]] for b in wall_boxes(field)])
-        self._ball_reach = (robot.radius + ball.radius + BALL_CLEAR_MARGIN,
-                            ball.radius + BALL_CLEAR_MARGIN)
         self._radii = np.array([robot.radius, ball.radius])  # traction.bodies_apart
         self._closed = True
         self.client_id = p.connect(p.DIRECT)
@@ -405,16 +401,12 @@ class SoccerWorld(WorldTruth):
         ball_free = False
         if ball_written is not None:
             reset_velocity(ball_id, ball_written, (0.0, 0.0, 0.0), physicsClientId=cid)
-            # A ball that nothing can touch in this step moves exactly x + v dt at the written
-            # velocity (pybullet's integration; measured bit for bit), so it need not be read.
-            # The robots' travel counts at their written velocities; a robot that a collision
-            # in this step speeds up by more than the margin per step (6 m/s at 120 Hz) could
-            # reach a ball the test called clear.
-            if not reacted:
-                position = self._ball_pos
-                ball_free = ball_clear(self._body, position[0], position[1], ball_written[0],
-                                       ball_written[1], self.physics_dt, *self._ball_reach,
-                                       self._wall_planar)
+            # A ball that nothing can touch in this step (near_bodies marked it with nothing)
+            # moves exactly x + v dt at the written velocity (pybullet's integration; measured
+            # bit for bit), so it need not be read. The robots' travel counts at their written
+            # velocities; a robot that a collision in this step speeds up by more than the
+            # margin per step (6 m/s at 120 Hz) could reach a ball the test called clear.
+            ball_free = not (ball_near or reacted)
         p.stepSimulation(physicsClientId=cid)
         # Read back the robots a contact could have pushed (those near another body or a wall)
         # and those the kicker or dribbler pushed; any other moved exactly x + v dt and turned

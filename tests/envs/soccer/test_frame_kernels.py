@@ -311,32 +311,6 @@ def test_near_requests_are_the_kickers_distance_test() -> None:
         assert out[:count].tolist() == expected
 
 
-def test_ball_clear_is_every_gap_against_its_reach() -> None:
-    """The ball's clearance test: clear exactly when every robot's gap exceeds the robot reach
-    plus both bodies' travel, and the ball lies outside every box grown by the wall reach plus
-    its travel (a straightforward evaluation over random states)."""
-    rng = np.random.default_rng(11)
-    seen = set()
-    for _ in range(400):
-        body = rng.uniform(-1.5, 1.5, (6, 10))
-        boxes = np.column_stack([rng.uniform(-2, 2, (4, 2)), rng.uniform(0.05, 0.5, (4, 2))])
-        bx, by = rng.uniform(-2, 2, 2)
-        bvx, bvy = rng.uniform(-6, 6, 2)
-        dt, robot_reach, wall_reach = 1 / 120, rng.uniform(0.05, 0.6), rng.uniform(0.02, 0.2)
-        step = math.hypot(bvx, bvy) * dt
-        robots_clear = all(
-            math.hypot(bx - body[k, 0], by - body[k, 1])
-            > robot_reach + step + math.hypot(body[k, 5], body[k, 6]) * dt for k in range(6))
-        walls_clear = all(
-            abs(bx - x) > hx + wall_reach + step or abs(by - y) > hy + wall_reach + step
-            for x, y, hx, hy in boxes)
-        expected = robots_clear and walls_clear
-        assert fk.ball_clear(body, bx, by, bvx, bvy, dt, robot_reach, wall_reach,
-                             boxes) == expected
-        seen.add(expected)
-    assert seen == {True, False}
-
-
 def test_the_compiled_sends_and_the_action_check_refuse_wrong_shapes() -> None:
     """The kernels do not check bounds, so their callers do: a command line given rows, or
     actions and a row map, of the wrong shape raises ValueError and keeps its ring; so does
